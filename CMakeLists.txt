@@ -1,0 +1,76 @@
+cmake_minimum_required(VERSION 3.25)
+project(rubble VERSION 0.1.0 LANGUAGES C CXX)
+
+# rubble: 2D soft-sphere DEM of self-gravitating granular aggregates.
+# Layout: engine/ (step library), render/ (OSMesa renderer), cli/ (the `rubble`
+# tool), tests/ (GoogleTest through CTest), bench/ (Google Benchmark).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RUBBLE_WERROR "Treat warnings in rubble's own code as errors" ON)
+option(RUBBLE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(RUBBLE_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+option(RUBBLE_BUILD_TESTS "Build the test suite" ON)
+option(RUBBLE_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
+option(RUBBLE_FUZZ "Build libFuzzer targets (requires clang)" OFF)
+
+# The binary lands at build/rubble.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(box2d REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(PNG REQUIRED)
+find_package(Freetype REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+
+# Compile options for rubble's own targets (never for dependencies).
+# -ffp-contract=off: no FMA contraction, so results do not depend on how the
+# compiler fuses multiply-adds; together with fixed summation orders this keeps
+# states bitwise identical for any thread count.
+add_library(rubble_options INTERFACE)
+target_compile_options(rubble_options INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+  -ffp-contract=off -fno-math-errno)
+if(RUBBLE_WERROR)
+  target_compile_options(rubble_options INTERFACE -Werror)
+endif()
+if(RUBBLE_NATIVE)
+  target_compile_options(rubble_options INTERFACE -march=native)
+endif()
+if(RUBBLE_SANITIZE)
+  target_compile_options(rubble_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  target_link_options(rubble_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Version and git revision, recorded in every HDF5 file.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE RUBBLE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RUBBLE_GIT_REVISION)
+  set(RUBBLE_GIT_REVISION "unknown")
+endif()
+
+add_subdirectory(engine)
+add_subdirectory(render)
+add_subdirectory(cli)
+add_subdirectory(examples)
+
+if(RUBBLE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(RUBBLE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

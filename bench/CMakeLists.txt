@@ -1,0 +1,2 @@
+# bench/: Google Benchmark microbenchmarks of each kernel.
+find_package(benchmark REQUIRED)

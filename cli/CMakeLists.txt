@@ -1,0 +1,14 @@
+# cli/: the `rubble` command-line tool, a client of the public API.
+add_executable(rubble
+  main.cpp
+  cmd_run.cpp
+  cmd_collide.cpp
+  cmd_form.cpp
+  cmd_render.cpp
+  cmd_analyze.cpp
+  cmd_bench.cpp
+  bench_gravity.cpp
+  cmd_reproduce.cpp
+  progress.cpp)
+target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11)

@@ -1,0 +1,10 @@
+// bench_commands.hpp — subcommands of `rubble bench`, one file each.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace rubble::cli {
+
+void add_bench_gravity(CLI::App& bench);  // bench_gravity.cpp
+
+}  // namespace rubble::cli

@@ -1,0 +1,18 @@
+// commands.hpp — one function per subcommand of the `rubble` tool; each
+// registers its options and callback on the given app. Callbacks report
+// failures by throwing rubble::Error (main prints it and exits 1).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace rubble::cli {
+
+void add_run_command(CLI::App& app);        // cmd_run.cpp
+void add_form_command(CLI::App& app);       // cmd_form.cpp
+void add_collide_command(CLI::App& app);    // cmd_collide.cpp
+void add_render_command(CLI::App& app);     // cmd_render.cpp
+void add_analyze_command(CLI::App& app);    // cmd_analyze.cpp
+void add_bench_command(CLI::App& app);      // cmd_bench.cpp
+void add_reproduce_command(CLI::App& app);  // cmd_reproduce.cpp
+
+}  // namespace rubble::cli

@@ -1,0 +1,56 @@
+# engine/: the step library, split into small static libraries by concern so
+# that each builds and tests on its own. rubble::engine links them all.
+
+# Self-gravity: direct summation, Barnes-Hut tree, nondimensional units.
+add_library(rubble_gravity STATIC
+  src/gravity/gravity_direct.cpp
+  src/gravity/gravity_tree.cpp
+  src/gravity/units.cpp)
+target_include_directories(rubble_gravity PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(rubble_gravity PRIVATE rubble_options OpenMP::OpenMP_CXX)
+
+# Core: world, broadphase, contact model, integrator.
+add_library(rubble_core STATIC
+  src/material.cpp
+  src/broadphase.cpp
+  src/contact_kernel.cpp
+  src/world.cpp
+  src/state_hash.cpp)
+target_include_directories(rubble_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rubble_core PUBLIC rubble_gravity PRIVATE rubble_options box2d::box2d
+  OpenMP::OpenMP_CXX)
+
+# HDF5 records, checkpoints, XDMF sidecars.
+add_library(rubble_io STATIC
+  src/io/checkpoint.cpp)
+target_include_directories(rubble_io PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(rubble_io PRIVATE
+  RUBBLE_VERSION="${PROJECT_VERSION}" RUBBLE_GIT_REVISION="${RUBBLE_GIT_REVISION}")
+target_link_libraries(rubble_io PUBLIC rubble_core PRIVATE rubble_options HDF5::HDF5)
+
+# Analysis: quadrons, particle stress, force chains, propagation metrics.
+add_library(rubble_analysis STATIC
+  src/analysis/quadrons.cpp)
+target_include_directories(rubble_analysis PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rubble_analysis PUBLIC rubble_core PRIVATE rubble_options Eigen3::Eigen)
+
+# Scenarios: TOML scene files, size distributions, formation, impacts.
+add_library(rubble_scenario STATIC
+  src/scenario/scenario.cpp)
+target_include_directories(rubble_scenario PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(rubble_scenario PUBLIC rubble_io rubble_analysis rubble_core
+  PRIVATE rubble_options PkgConfig::TOMLPP)
+
+add_library(rubble_engine INTERFACE)
+target_link_libraries(rubble_engine INTERFACE rubble_scenario rubble_analysis rubble_io
+  rubble_core rubble_gravity)
+add_library(rubble::engine ALIAS rubble_engine)

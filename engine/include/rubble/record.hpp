@@ -1,0 +1,114 @@
+// rubble/record.hpp — HDF5 records of a run: metadata, static particle data
+// and frames at the output cadence. Schema: docs/hdf5-schema.md.
+//
+// A record is written to "<path>.partial" and renamed to <path> by close();
+// every appended frame is flushed, so a killed run leaves a .partial file
+// that opens and holds every frame flushed before the kill.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rubble/units.hpp"
+#include "rubble/world.hpp"
+
+namespace rubble {
+
+// What a record's root holds besides the frames.
+struct RecordMeta {
+  std::string scenario_name;
+  std::string scenario_text;    // the scenario file's full text
+  std::string scenario_path;
+  std::uint64_t seed = 0;
+  WorldDef world{};             // dt, material, effects, threads, G
+  Units units{};                // nondimensional units (pre-impact)
+  // Free-form extra attributes (string key -> string value), e.g. the
+  // impact description; stored as root attributes "extra/<key>".
+  std::map<std::string, std::string> extra;
+};
+
+// Optional per-frame fields, written only when the scene asks for them.
+struct FrameFields {
+  bool contacts = false;      // contact list with forces and failure flags
+  bool stress = false;        // per-particle stress tensor (4 per particle)
+  bool coordination = false;  // per-particle coordination number
+};
+
+// One frame as read back.
+struct RecordFrame {
+  std::int64_t step = 0;
+  double time = 0;                           // s
+  std::vector<double> x, y, vx, vy, angle, omega;  // (N)
+  std::vector<double> fx, fy, torque;        // (N) total force / torque
+  std::vector<Contact> contacts;             // empty unless recorded
+  std::vector<double> stress;                // (N x 4) sxx, sxy, syx, syy (SI, N/m), or empty
+  std::vector<std::int32_t> coordination;    // (N) or empty
+};
+
+// Static (per-particle, time-independent) data.
+struct RecordStatic {
+  std::vector<double> radius, mass, inertia;  // (N)
+  std::vector<std::int32_t> material;         // (N) material index (0)
+};
+
+class RecordWriter {
+ public:
+  // Creates <path>.partial. Throws rubble::Error if <path> exists and
+  // !overwrite, or if the folder is not writable.
+  RecordWriter(const std::string& path, const RecordMeta& meta, const World& world,
+               FrameFields fields, bool overwrite);
+  ~RecordWriter();  // a writer destroyed without close() leaves the .partial file
+  RecordWriter(const RecordWriter&) = delete;
+  RecordWriter& operator=(const RecordWriter&) = delete;
+
+  // Appends the world's current state as a frame and flushes. stress: (N x 4)
+  // when fields.stress, coordination: (N) when fields.coordination.
+  void append_frame(const World& world, const std::vector<double>* stress = nullptr,
+                    const std::vector<std::int32_t>* coordination = nullptr);
+  // Stores a checkpoint of the world inside the record (group /checkpoint,
+  // replaced each time), flushed.
+  void write_checkpoint(const World& world);
+  // Flushes, closes and renames <path>.partial to <path>.
+  void close();
+  int frames_written() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+class RecordReader {
+ public:
+  // Opens a record (or a .partial one). Throws rubble::Error naming the file
+  // and what is missing for a truncated, foreign or incomplete file.
+  explicit RecordReader(const std::string& path);
+  ~RecordReader();
+  RecordReader(RecordReader&&) noexcept;
+
+  const RecordMeta& meta() const;
+  const RecordStatic& statics() const;
+  int frame_count() const;
+  FrameFields fields() const;
+  RecordFrame frame(int k) const;   // throws for k out of range
+  bool has_checkpoint() const;
+  // Loads the stored checkpoint into a new world built from meta().world
+  // (threads overridable). Throws if there is none.
+  World load_checkpoint(int threads) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Standalone checkpoint files (the same /checkpoint group, alone).
+void save_checkpoint(const World& world, const std::string& path);
+World load_checkpoint(const std::string& path, int threads);
+
+// Writes the XDMF sidecar for a record so ParaView opens its frames.
+void write_xdmf(const std::string& record_path, const std::string& xmf_path);
+
+}  // namespace rubble

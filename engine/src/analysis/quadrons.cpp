@@ -1,0 +1,1 @@
+// Placeholder translation unit; the module lands in its own change.

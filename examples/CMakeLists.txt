@@ -1,0 +1,1 @@
+# examples/: small programs a new user copies.

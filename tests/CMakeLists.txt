@@ -1,0 +1,20 @@
+# tests/: one GoogleTest file per source file, registered with CTest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# rubble_test(NAME [LIBS lib...] [LABELS label...])
+# builds tests/NAME.cpp into an executable and registers its tests.
+function(rubble_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE rubble_engine rubble_options GTest::gtest_main ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/engine/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+    RUBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" RUBBLE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR} PROPERTIES LABELS "${labels}")
+endfunction()
