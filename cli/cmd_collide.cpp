@@ -1,12 +1,51 @@
-// cmd_collide.cpp — `rubble collide` (not yet available).
+// cmd_collide.cpp — `rubble collide`: a head-on binary collision with the
+// paper's material, the calibration experiment of the contact model.
+#include <cstdio>
+
 #include "commands.hpp"
-#include "rubble/error.hpp"
+#include "rubble/binary_collision.hpp"
 
 namespace rubble::cli {
 
 void add_collide_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("collide", "(not yet available)");
-  cmd->callback([] { throw Error("'rubble collide' is not available in this build yet"); });
+  auto* cmd = app.add_subcommand(
+      "collide", "Head-on collision of two spheres: restitution, duration, max overlap");
+  struct Options {
+    double d1 = 10, d2 = 10, speed = 0.05, restitution = 0.4, steps = 50;
+    bool json = false;
+  };
+  auto opt = std::make_shared<Options>();
+  cmd->add_option("--d1", opt->d1, "Diameter of sphere 1 (m)")->capture_default_str();
+  cmd->add_option("--d2", opt->d2, "Diameter of sphere 2 (m)")->capture_default_str();
+  cmd->add_option("--speed", opt->speed, "Relative approach speed (m/s)")->capture_default_str();
+  cmd->add_option("--restitution", opt->restitution, "Restitution eps_n = eps_s in (0, 1]")
+      ->capture_default_str();
+  cmd->add_option("--steps-per-contact", opt->steps, "dt = Hertz time / this")
+      ->capture_default_str();
+  cmd->add_flag("--json", opt->json, "Print one JSON object");
+  cmd->callback([opt] {
+    Material m;
+    m.restitution_n = m.restitution_s = opt->restitution;
+    const BinaryCollisionResult r =
+        simulate_binary_collision(m, opt->d1, opt->d2, opt->speed, opt->steps);
+    if (opt->json) {
+      std::printf(
+          "{\"restitution\": %.9g, \"duration_s\": %.9g, \"max_overlap_m\": %.9g, "
+          "\"steps_per_contact\": %d, \"dt_s\": %.9g, \"hertz_duration_s\": %.9g, "
+          "\"hertz_max_overlap_m\": %.9g}\n",
+          r.restitution, r.duration_s, r.max_overlap_m, r.steps_per_contact, r.dt,
+          r.analytic_duration_s, r.analytic_max_overlap_m);
+      return;
+    }
+    std::printf("head-on collision: d1 = %g m, d2 = %g m, v = %g m/s, eps = %g\n", opt->d1, opt->d2,
+                opt->speed, opt->restitution);
+    std::printf("  restitution        %.6f\n", r.restitution);
+    std::printf("  contact duration   %.6g s   (elastic Hertz: %.6g s)\n", r.duration_s,
+                r.analytic_duration_s);
+    std::printf("  max overlap        %.6g m   (elastic Hertz: %.6g m)\n", r.max_overlap_m,
+                r.analytic_max_overlap_m);
+    std::printf("  steps per contact  %d       (dt = %.4g s)\n", r.steps_per_contact, r.dt);
+  });
 }
 
 }  // namespace rubble::cli

@@ -28,10 +28,10 @@ void Progress::update(std::int64_t step, double sim_time_s, const std::string& e
   }
   char line[256];
   if (total_ > 0) {
-    std::snprintf(line, sizeof line, "%s: step %lld/%lld (%4.1f%%)  t = %.4g s  %.0f steps/s  ETA %s",
-                  label_.c_str(), static_cast<long long>(step), static_cast<long long>(total_),
-                  100.0 * static_cast<double>(step) / static_cast<double>(total_), sim_time_s, rate,
-                  eta);
+    std::snprintf(
+        line, sizeof line, "%s: step %lld/%lld (%4.1f%%)  t = %.4g s  %.0f steps/s  ETA %s",
+        label_.c_str(), static_cast<long long>(step), static_cast<long long>(total_),
+        100.0 * static_cast<double>(step) / static_cast<double>(total_), sim_time_s, rate, eta);
   } else {
     std::snprintf(line, sizeof line, "%s: step %lld  t = %.4g s  %.0f steps/s", label_.c_str(),
                   static_cast<long long>(step), sim_time_s, rate);

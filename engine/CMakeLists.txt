@@ -7,7 +7,8 @@ add_library(rubble_gravity STATIC
   src/gravity/gravity_tree.cpp
   src/gravity/units.cpp)
 target_include_directories(rubble_gravity PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rubble_gravity PRIVATE rubble_options OpenMP::OpenMP_CXX)
 
 # Core: world, broadphase, contact model, integrator.
@@ -16,7 +17,8 @@ add_library(rubble_core STATIC
   src/broadphase.cpp
   src/contact_kernel.cpp
   src/world.cpp
-  src/state_hash.cpp)
+  src/state_hash.cpp
+  src/binary_collision.cpp)
 target_include_directories(rubble_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -19,14 +19,14 @@ enum ContactFlags : std::uint32_t {
 // opposite force and the torque (r_j - overlap/2) * ft - mr.
 struct Contact {
   std::int32_t i = 0, j = 0;
-  double nx = 0, ny = 0;   // unit normal from i to j
-  double overlap = 0;      // delta_n (m), > 0
-  double fn = 0;           // normal force magnitude (N), >= 0 (repulsive)
-  double ft = 0;           // tangential force on i along t (N)
-  double mr = 0;           // rolling torque on i (N m)
-  double delta_s = 0;      // tangential spring displacement along t (m), history
-  double delta_r = 0;      // rolling spring angle (rad), history
-  std::uint32_t flags = 0; // ContactFlags of the last step
+  double nx = 0, ny = 0;    // unit normal from i to j
+  double overlap = 0;       // delta_n (m), > 0
+  double fn = 0;            // normal force magnitude (N), >= 0 (repulsive)
+  double ft = 0;            // tangential force on i along t (N)
+  double mr = 0;            // rolling torque on i (N m)
+  double delta_s = 0;       // tangential spring displacement along t (m), history
+  double delta_r = 0;       // rolling spring angle (rad), history
+  std::uint32_t flags = 0;  // ContactFlags of the last step
 };
 
 }  // namespace rubble

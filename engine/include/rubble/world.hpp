@@ -38,25 +38,25 @@ enum class GravityMethod : std::uint8_t {
 // off: the world picks a kernel specialised for exactly this set once, at
 // creation, so no disabled effect is branched on per contact or particle.
 struct Effects {
-  bool contacts = true;            // Hertz normal force (+ the terms below)
-  bool friction = true;            // Mindlin-Deresiewicz tangential force
-  bool rolling = true;             // spring-dashpot rolling resistance
-  bool track_failures = true;      // record sliding / rolling failure events
+  bool contacts = true;        // Hertz normal force (+ the terms below)
+  bool friction = true;        // Mindlin-Deresiewicz tangential force
+  bool rolling = true;         // spring-dashpot rolling resistance
+  bool track_failures = true;  // record sliding / rolling failure events
   GravityMode gravity = GravityMode::self;
   GravityMethod gravity_method = GravityMethod::tree;
-  double tree_theta = 0.5;         // Barnes-Hut opening angle (-)
-  int gravity_every = 1;           // refresh gravity every k steps (k >= 1)
+  double tree_theta = 0.5;                 // Barnes-Hut opening angle (-)
+  int gravity_every = 1;                   // refresh gravity every k steps (k >= 1)
   double uniform_gravity[2] = {0.0, 0.0};  // m/s^2, with GravityMode::uniform
-  double viscous_damping = 0.0;    // c in F = -c m v (1/s), formation only
+  double viscous_damping = 0.0;            // c in F = -c m v (1/s), formation only
 };
 
 // Plain definition of a world; fill it from default_world_def().
 struct WorldDef {
-  int capacity = 0;        // maximum number of particles, fixed for the world's life
-  double dt = 0.0;         // time step (s), > 0
-  Material material{};     // one material for all particles
+  int capacity = 0;     // maximum number of particles, fixed for the world's life
+  double dt = 0.0;      // time step (s), > 0
+  Material material{};  // one material for all particles
   Effects effects{};
-  int threads = 1;         // worker threads (results are identical for any count)
+  int threads = 1;  // worker threads (results are identical for any count)
   double gravitational_constant = kGravitationalConstant;
   // Broadphase margin (m) by which AABBs are fattened; <= 0 picks
   // 0.1 * the smallest radius when the first step runs.
@@ -77,15 +77,15 @@ struct ParticleDef {
 // Read-only view of the particle state (structure of arrays, each of
 // length size()). Valid until the next add_particle() or load.
 struct StateView {
-  std::span<const double> x, y;      // position (m)
-  std::span<const double> vx, vy;    // velocity (m/s)
-  std::span<const double> angle;     // (rad)
-  std::span<const double> omega;     // (rad/s)
-  std::span<const double> radius;    // (m)
-  std::span<const double> mass;      // (kg)
-  std::span<const double> inertia;   // J (kg m^2)
-  std::span<const double> fx, fy;    // total force of the last evaluation (N)
-  std::span<const double> torque;    // total torque of the last evaluation (N m)
+  std::span<const double> x, y;     // position (m)
+  std::span<const double> vx, vy;   // velocity (m/s)
+  std::span<const double> angle;    // (rad)
+  std::span<const double> omega;    // (rad/s)
+  std::span<const double> radius;   // (m)
+  std::span<const double> mass;     // (kg)
+  std::span<const double> inertia;  // J (kg m^2)
+  std::span<const double> fx, fy;   // total force of the last evaluation (N)
+  std::span<const double> torque;   // total torque of the last evaluation (N m)
   std::size_t size() const { return x.size(); }
 };
 

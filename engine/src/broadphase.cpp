@@ -1,0 +1,124 @@
+// broadphase.cpp — see broadphase.hpp.
+#include "broadphase.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rubble {
+
+namespace {
+
+bool pair_less(const Broadphase::Pair& a, const Broadphase::Pair& b) {
+  return a.i != b.i ? a.i < b.i : a.j < b.j;
+}
+bool pair_equal(const Broadphase::Pair& a, const Broadphase::Pair& b) {
+  return a.i == b.i && a.j == b.j;
+}
+
+// Float box that contains the double box [lo, hi] (rounded outward).
+b2AABB outward_box(double lo_x, double lo_y, double hi_x, double hi_y) {
+  auto down = [](double v) {
+    float f = static_cast<float>(v);
+    return static_cast<double>(f) > v ? std::nextafter(f, -INFINITY) : f;
+  };
+  auto up = [](double v) {
+    float f = static_cast<float>(v);
+    return static_cast<double>(f) < v ? std::nextafter(f, INFINITY) : f;
+  };
+  b2AABB box;
+  box.lowerBound.Set(down(lo_x), down(lo_y));
+  box.upperBound.Set(up(hi_x), up(hi_y));
+  return box;
+}
+
+}  // namespace
+
+void Broadphase::reserve(int capacity) {
+  const auto c = static_cast<std::size_t>(capacity);
+  proxy_.assign(c, -1);
+  lo_x_.assign(c, 0);
+  lo_y_.assign(c, 0);
+  hi_x_.assign(c, 0);
+  hi_y_.assign(c, 0);
+  moved_flag_.assign(c, 0);
+  moved_.reserve(c);
+  hits_.reserve(256);
+  // A dense packing has ~3 contacts and a few near neighbours per particle.
+  pairs_.reserve(8 * c);
+  kept_.reserve(8 * c);
+  fresh_.reserve(8 * c);
+}
+
+void Broadphase::clear() {
+  for (int p = 0; p < n_; ++p) {
+    if (proxy_[p] >= 0) tree_.DestroyProxy(proxy_[p]);
+    proxy_[p] = -1;
+  }
+  n_ = 0;
+  pairs_.clear();
+}
+
+void Broadphase::set_fat_box(int p, double x, double y, double r) {
+  const double e = r + margin_;
+  lo_x_[p] = x - e;
+  lo_y_[p] = y - e;
+  hi_x_[p] = x + e;
+  hi_y_[p] = y + e;
+}
+
+bool Broadphase::QueryCallback(std::int32_t proxy_id) {
+  hits_.push_back(
+      static_cast<std::int32_t>(reinterpret_cast<std::intptr_t>(tree_.GetUserData(proxy_id))));
+  return true;
+}
+
+int Broadphase::update(const double* x, const double* y, const double* r, int n) {
+  // 1. Find the particles whose disk left its fat box; re-fatten them.
+  // Ascending particle order keeps every later step deterministic.
+  moved_.clear();
+  for (int p = 0; p < n; ++p) {
+    const bool is_new = p >= n_;
+    const bool escaped = !is_new && (x[p] - r[p] < lo_x_[p] || x[p] + r[p] > hi_x_[p] ||
+                                     y[p] - r[p] < lo_y_[p] || y[p] + r[p] > hi_y_[p]);
+    if (!is_new && !escaped) continue;
+    set_fat_box(p, x[p], y[p], r[p]);
+    const b2AABB box = outward_box(lo_x_[p], lo_y_[p], hi_x_[p], hi_y_[p]);
+    if (is_new) {
+      proxy_[p] = tree_.CreateProxy(box, reinterpret_cast<void*>(static_cast<std::intptr_t>(p)));
+    } else {
+      tree_.MoveProxy(proxy_[p], box, b2Vec2(0.0f, 0.0f));
+    }
+    moved_flag_[p] = 1;
+    moved_.push_back(p);
+  }
+  n_ = n;
+  if (moved_.empty()) return 0;
+
+  // 2. New candidates: what each moved box overlaps now (exact double test).
+  fresh_.clear();
+  for (int p : moved_) {
+    hits_.clear();
+    tree_.Query(this, outward_box(lo_x_[p], lo_y_[p], hi_x_[p], hi_y_[p]));
+    for (int q : hits_) {
+      if (q == p || !fat_overlap(p, q)) continue;
+      fresh_.push_back(p < q ? Pair{p, q} : Pair{q, p});
+    }
+  }
+  std::sort(fresh_.begin(), fresh_.end(), pair_less);
+  fresh_.erase(std::unique(fresh_.begin(), fresh_.end(), pair_equal), fresh_.end());
+
+  // 3. Old candidates survive unless one side moved (then `fresh_` already has
+  // them if they still overlap).
+  kept_.clear();
+  for (const Pair& c : pairs_) {
+    if (!moved_flag_[c.i] && !moved_flag_[c.j]) kept_.push_back(c);
+  }
+  for (int p : moved_) moved_flag_[p] = 0;
+
+  // 4. Merge the two sorted, disjoint lists.
+  pairs_.resize(kept_.size() + fresh_.size());
+  std::merge(kept_.begin(), kept_.end(), fresh_.begin(), fresh_.end(), pairs_.begin(), pair_less);
+  return static_cast<int>(moved_.size());
+}
+
+}  // namespace rubble

@@ -1,0 +1,62 @@
+// broadphase.hpp — candidate pairs from Box2D's dynamic AABB tree.
+//
+// Each particle owns a fattened AABB (its disk grown by a margin). A proxy is
+// re-inserted only when the particle's disk leaves its fat box, so in a
+// settled aggregate almost nothing moves and the candidate list is reused.
+// The list is a sorted array of (i, j), i < j, holding exactly the pairs
+// whose fat boxes overlap: its content and order never depend on the tree's
+// internals, only on the fat boxes, which are a deterministic function of the
+// trajectory. The tree (float AABBs) is only an accelerator whose queries are
+// filtered by the exact double-precision test.
+#pragma once
+
+#include <box2d/b2_dynamic_tree.h>
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace rubble {
+
+class Broadphase {
+ public:
+  struct Pair {
+    std::int32_t i, j;
+  };
+
+  void reserve(int capacity);
+  double margin() const { return margin_; }
+  void set_margin(double margin) { margin_ = margin; }
+  // Forgets every proxy (e.g. after a checkpoint load); the next update
+  // rebuilds the tree and the pair list from scratch.
+  void clear();
+
+  // Moves the proxies of particles that left their fat boxes, inserts new
+  // particles (ids >= the previous n) and updates the pair list. Returns the
+  // number of proxies (re)inserted.
+  int update(const double* x, const double* y, const double* r, int n);
+
+  std::span<const Pair> pairs() const { return pairs_; }
+
+  // b2DynamicTree query callback (collects hits into hits_).
+  bool QueryCallback(std::int32_t proxy_id);
+
+ private:
+  bool fat_overlap(int a, int b) const {
+    return lo_x_[a] <= hi_x_[b] && lo_x_[b] <= hi_x_[a] && lo_y_[a] <= hi_y_[b] &&
+           lo_y_[b] <= hi_y_[a];
+  }
+  void set_fat_box(int p, double x, double y, double r);
+
+  double margin_ = 0;
+  b2DynamicTree tree_;
+  std::vector<std::int32_t> proxy_;                // (capacity) tree proxy of each particle
+  std::vector<double> lo_x_, lo_y_, hi_x_, hi_y_;  // (capacity) fat boxes
+  std::vector<std::uint8_t> moved_flag_;           // (capacity)
+  std::vector<std::int32_t> moved_;                // particles moved this update
+  std::vector<std::int32_t> hits_;                 // query scratch
+  std::vector<Pair> pairs_, kept_, fresh_;         // sorted pair lists and scratch
+  int n_ = 0;                                      // particles with a proxy
+};
+
+}  // namespace rubble

@@ -1,0 +1,72 @@
+// contact_kernel.hpp — the contact model of the paper (eq. 4-5), as a
+// stateless kernel over candidate pairs.
+//
+// Normal (Hertz):        F_n = 4/3 sqrt(r_eff) E* delta^(3/2) + gamma_n u_n, clipped >= 0
+// Tangential (Mindlin):  F_s = -k_t delta_s - gamma_s u_s, |F_s| <= mu F_n,
+//                        k_t = 8 G* sqrt(r_eff delta)
+// Rolling (Jiang 2015):  M_r = -(k_r delta_r + c_r omega_r), |M_r| <= 0.525 F_n beta r_eff,
+//                        k_r = 0.25 (beta r_eff)^2 k_n, c_r = 0.25 (beta r_eff)^2 gamma_n,
+//                        k_n = 4/3 sqrt(r_eff delta) E*
+// with u_n = d(delta)/dt > 0 on approach, u_s the sliding speed of i relative
+// to j along t, omega_r = omega_i - omega_j.
+//
+// Damping (see material.hpp): gamma_n = A_n sqrt(m_eff S_n), S_n = 2 E* sqrt(r_eff delta),
+// A_n = hertz_damping_constant(eps_n), calibrated so that a binary collision
+// with the force clipped at zero rebounds with exactly eps_n at any speed;
+// gamma_s = A_s sqrt(m_eff k_t) with A_s = hertz_damping_constant(eps_s).
+//
+// Rolling follows the paper's beta*r_eff (Jiang et al. 2015 write the common
+// radius 2 r_i r_j/(r_i + r_j) = 2 r_eff instead); 0.525 = 0.25 * zeta with
+// Jiang's local crushing parameter zeta = 2.1. In 2D only rolling (no
+// twisting) resistance exists, and the tangent plane of a contact is the line
+// t = (-n_y, n_x): storing delta_s as its component along the current t is
+// exactly "rotating the spring into the new tangent plane" (magnitude kept).
+#pragma once
+
+#include <cstdint>
+#include <span>
+
+#include "broadphase.hpp"
+#include "rubble/contact.hpp"
+
+namespace rubble {
+
+struct ContactParams {
+  double e_star = 0;    // E* (Pa)
+  double g_star = 0;    // G* (Pa)
+  double friction = 0;  // mu
+  double beta = 0;      // rolling shape parameter
+  double damp_n = 0;    // A_n
+  double damp_s = 0;    // A_s
+  // Overlap beyond this fraction of the smaller radius means dt is far too
+  // large (physical overlaps stay below ~3% even at 5 m/s).
+  double max_overlap_fraction = 0.1;
+};
+
+// Read-only particle data the kernel needs (each of length n).
+struct KernelParticles {
+  const double *x, *y, *vx, *vy, *omega, *radius, *mass;
+};
+
+// The worst overlap found (for the dt-too-large diagnostic).
+struct OverlapReport {
+  double fraction = 0;  // overlap / min(r_i, r_j)
+  std::int32_t i = -1, j = -1;
+  double approach_speed = 0;  // u_n (m/s)
+};
+
+// Evaluates candidate pairs [pairs.begin, pairs.end): for each touching pair,
+// computes the contact (forces, updated history from `prev`, flags) and
+// appends it to `out` in pair order. `prev` is the previous step's sorted
+// contact list; the kernel merge-joins into it starting at *prev_cursor.
+// dt_history: time over which the springs advance (dt, or 0 for a
+// re-evaluation without time passing).
+using ContactKernelFn = void (*)(const ContactParams& params, const KernelParticles& p,
+                                 std::span<const Broadphase::Pair> pairs,
+                                 std::span<const Contact> prev, double dt_history, Contact* out,
+                                 std::size_t* out_count, OverlapReport* worst);
+
+// Picks the kernel specialised for exactly this set of effects.
+ContactKernelFn select_contact_kernel(bool friction, bool rolling, bool track_failures);
+
+}  // namespace rubble

@@ -1,1 +1,0 @@
-// Placeholder translation unit; the module lands in its own change.
