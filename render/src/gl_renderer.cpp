@@ -1,0 +1,637 @@
+// gl_renderer.cpp — the one file that knows OSMesa and OpenGL.
+//
+// Frame pipeline: make the context current on the frame's pixels, clear,
+// upload every list's primitives into one vertex buffer per primitive kind,
+// then for each draw list in order draw its circles, segments, triangles and
+// texts, and glFinish. OSMesa renders into the Image's own buffer with
+// OSMESA_Y_UP = 0, so row 0 is the image's top row and no flip or read-back
+// copy is needed.
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+#include <GL/osmesa.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <vector>
+
+#include "rubble/error.hpp"
+#include "rubble/render/renderer.hpp"
+#include "rubble/render/text.hpp"
+
+namespace rubble::render {
+
+namespace {
+
+// Circles: a unit quad per instance; the fragment shader measures the
+// distance to the centre in pixels and turns it into coverage (an analytic
+// anti-aliased edge one pixel wide).
+constexpr const char* kCircleVs = R"(#version 330 core
+layout(location = 0) in vec2 a_corner;
+layout(location = 1) in vec3 a_circle;   // x, y, radius
+layout(location = 2) in vec4 a_fill;
+layout(location = 3) in vec4 a_outline;
+layout(location = 4) in float a_outline_width;
+uniform vec4 u_map;   // ndc = p * u_map.xy + u_map.zw
+uniform float u_ppu;  // pixels per unit
+out vec2 v_local;
+flat out float v_radius;
+flat out float v_ring;
+flat out vec4 v_fill;
+flat out vec4 v_outline;
+void main() {
+  float extent = a_circle.z + 1.0 / u_ppu;
+  v_local = a_corner * extent;
+  v_radius = a_circle.z;
+  v_ring = a_outline_width;
+  v_fill = vec4(a_fill.rgb * a_fill.a, a_fill.a);
+  v_outline = vec4(a_outline.rgb * a_outline.a, a_outline.a);
+  gl_Position = vec4((a_circle.xy + v_local) * u_map.xy + u_map.zw, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kCircleFs = R"(#version 330 core
+in vec2 v_local;
+flat in float v_radius;
+flat in float v_ring;
+flat in vec4 v_fill;
+flat in vec4 v_outline;
+uniform float u_ppu;
+out vec4 o_color;
+void main() {
+  float dist = length(v_local);
+  float coverage = clamp((v_radius - dist) * u_ppu + 0.5, 0.0, 1.0);
+  float ring = v_ring > 0.0 ? clamp((dist - (v_radius - v_ring)) * u_ppu + 0.5, 0.0, 1.0) : 0.0;
+  vec4 c = mix(v_fill, v_outline, ring) * coverage;
+  if (c.a <= 0.0) discard;
+  o_color = c;
+}
+)";
+
+// Segments: a quad around the segment, one pixel larger than the stroke; the
+// fragment shader computes the distance to the segment (a capsule) and, for
+// dashed strokes, the distance to the nearest dash along the segment.
+constexpr const char* kSegmentVs = R"(#version 330 core
+layout(location = 0) in vec2 a_corner;    // x in {0, 1} along, y in {-1, 1} across
+layout(location = 1) in vec4 a_ends;      // x0, y0, x1, y1
+layout(location = 2) in float a_width;
+layout(location = 3) in vec4 a_color;
+layout(location = 4) in vec2 a_dash;      // dash, gap
+uniform vec4 u_map;
+uniform float u_ppu;
+out vec2 v_pos;
+flat out vec2 v_p0;
+flat out vec2 v_p1;
+flat out float v_half;
+flat out vec4 v_color;
+flat out vec2 v_dash;
+void main() {
+  vec2 p0 = a_ends.xy, p1 = a_ends.zw;
+  vec2 d = p1 - p0;
+  float len = length(d);
+  vec2 u = len > 0.0 ? d / len : vec2(1.0, 0.0);
+  vec2 n = vec2(-u.y, u.x);
+  float half_width = 0.5 * max(a_width * u_ppu, 1.0) / u_ppu;
+  float pad = half_width + 1.0 / u_ppu;
+  vec2 p = mix(p0, p1, a_corner.x) + u * (2.0 * a_corner.x - 1.0) * pad + n * a_corner.y * pad;
+  v_pos = p;
+  v_p0 = p0;
+  v_p1 = p1;
+  v_half = half_width;
+  v_color = vec4(a_color.rgb * a_color.a, a_color.a);
+  v_dash = a_dash;
+  gl_Position = vec4(p * u_map.xy + u_map.zw, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kSegmentFs = R"(#version 330 core
+in vec2 v_pos;
+flat in vec2 v_p0;
+flat in vec2 v_p1;
+flat in float v_half;
+flat in vec4 v_color;
+flat in vec2 v_dash;
+uniform float u_ppu;
+out vec4 o_color;
+void main() {
+  vec2 d = v_p1 - v_p0;
+  vec2 q = v_pos - v_p0;
+  float dd = dot(d, d);
+  float h = dd > 0.0 ? clamp(dot(q, d) / dd, 0.0, 1.0) : 0.0;
+  float dist = length(q - d * h);
+  float coverage = clamp((v_half - dist) * u_ppu + 0.5, 0.0, 1.0);
+  if (v_dash.x > 0.0) {
+    // Position in the dash period, shifted so the period is centred on the
+    // dash: m in [-gap/2, dash + gap/2); inside the dash for 0 <= m <= dash.
+    float along = dd > 0.0 ? dot(q, d) / sqrt(dd) : 0.0;
+    float period = v_dash.x + v_dash.y;
+    float m = mod(along + 0.5 * v_dash.y, period) - 0.5 * v_dash.y;
+    coverage *= clamp(min(m, v_dash.x - m) * u_ppu + 0.5, 0.0, 1.0);
+  }
+  if (coverage <= 0.0) discard;
+  o_color = v_color * coverage;
+}
+)";
+
+// Triangles: each vertex carries its distance to the opposite edge in its own
+// component of a_edge, so the interpolated a_edge holds the distances to the
+// three edges; the smallest gives the anti-aliased coverage.
+constexpr const char* kTriangleVs = R"(#version 330 core
+layout(location = 0) in vec2 a_pos;
+layout(location = 1) in vec4 a_color;
+layout(location = 2) in vec3 a_edge;
+uniform vec4 u_map;
+out vec4 v_color;
+out vec3 v_edge;
+void main() {
+  v_color = vec4(a_color.rgb * a_color.a, a_color.a);
+  v_edge = a_edge;
+  gl_Position = vec4(a_pos * u_map.xy + u_map.zw, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kTriangleFs = R"(#version 330 core
+in vec4 v_color;
+in vec3 v_edge;
+uniform float u_ppu;
+out vec4 o_color;
+void main() {
+  float e = min(v_edge.x, min(v_edge.y, v_edge.z));
+  float coverage = clamp(e * u_ppu + 0.5, 0.0, 1.0);
+  o_color = v_color * coverage;
+}
+)";
+
+// Text: textured quads in pixels; the atlas holds 8-bit glyph coverage.
+constexpr const char* kTextVs = R"(#version 330 core
+layout(location = 0) in vec2 a_pos;
+layout(location = 1) in vec2 a_uv;
+layout(location = 2) in vec4 a_color;
+uniform vec4 u_map;
+out vec2 v_uv;
+out vec4 v_color;
+void main() {
+  v_uv = a_uv;
+  v_color = vec4(a_color.rgb * a_color.a, a_color.a);
+  gl_Position = vec4(a_pos * u_map.xy + u_map.zw, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kTextFs = R"(#version 330 core
+in vec2 v_uv;
+in vec4 v_color;
+uniform sampler2D u_atlas;
+out vec4 o_color;
+void main() {
+  float coverage = texture(u_atlas, v_uv).r;
+  if (coverage <= 0.0) discard;
+  o_color = v_color * coverage;
+}
+)";
+
+GLuint compile(GLenum kind, const char* source, const char* name) {
+  const GLuint s = glCreateShader(kind);
+  glShaderSource(s, 1, &source, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    std::array<char, 4096> log{};
+    glGetShaderInfoLog(s, static_cast<GLsizei>(log.size()), nullptr, log.data());
+    throw Error(std::string("renderer: shader '") + name + "' does not compile: " + log.data());
+  }
+  return s;
+}
+
+GLuint link_program(const char* vs, const char* fs, const char* name) {
+  const GLuint p = glCreateProgram();
+  const GLuint v = compile(GL_VERTEX_SHADER, vs, name);
+  const GLuint f = compile(GL_FRAGMENT_SHADER, fs, name);
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    std::array<char, 4096> log{};
+    glGetProgramInfoLog(p, static_cast<GLsizei>(log.size()), nullptr, log.data());
+    throw Error(std::string("renderer: program '") + name + "' does not link: " + log.data());
+  }
+  return p;
+}
+
+struct Program {
+  GLuint id = 0;
+  GLint map = -1, ppu = -1;
+  void init(const char* vs, const char* fs, const char* name) {
+    id = link_program(vs, fs, name);
+    map = glGetUniformLocation(id, "u_map");
+    ppu = glGetUniformLocation(id, "u_ppu");
+  }
+};
+
+// Float offsets of one vertex/instance record of each kind.
+constexpr int kCircleFloats = 12;   // x y r | fill rgba | outline rgba | outline width
+constexpr int kSegmentFloats = 11;  // x0 y0 x1 y1 | width | rgba | dash gap
+constexpr int kTriFloats = 9;       // x y | rgba | e0 e1 e2
+constexpr int kTextFloats = 8;      // x y | u v | rgba
+
+// Shelf-packed glyph atlas of one pixel size (GL_R8 texture).
+struct Atlas {
+  static constexpr int kSize = 1024;
+  GLuint texture = 0;
+  int shelf_x = 1, shelf_y = 1, shelf_h = 0;
+  struct Slot {
+    int x = 0, y = 0;  // texel position of the glyph bitmap
+  };
+  std::map<char32_t, Slot> slots;
+};
+
+void push_rgba(std::vector<float>& v, const Rgba& c) {
+  v.push_back(c.r);
+  v.push_back(c.g);
+  v.push_back(c.b);
+  v.push_back(c.a);
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  OSMesaContext context = nullptr;
+  Image frame;
+  Program circle, segment, triangle, text;
+  GLuint vao = 0;
+  GLuint quad_vbo = 0, circle_vbo = 0, segment_vbo = 0, tri_vbo = 0, text_vbo = 0;
+  std::map<int, Atlas> atlases;  // by pixel size
+  // Staging arrays, reused frame to frame (capacity is kept by clear()).
+  std::vector<float> circles, segments, tris, texts;
+  struct ListRange {
+    std::size_t circle0, circle_n, seg0, seg_n, tri0, tri_n;
+    // Text quads of a list are grouped by atlas: (size, first vertex, count).
+    std::size_t text_begin, text_end;
+  };
+  struct TextRun {
+    int size;
+    std::size_t vertex0, vertex_n;
+  };
+  std::vector<ListRange> ranges;
+  std::vector<TextRun> runs;
+
+  void make_current(int width, int height) {
+    if (frame.width != width || frame.height != height || frame.rgba.empty())
+      frame = Image(width, height, {0, 0, 0, 1});
+    if (!OSMesaMakeCurrent(context, frame.rgba.data(), GL_UNSIGNED_BYTE, width, height))
+      throw Error("renderer: OSMesaMakeCurrent failed for a " + std::to_string(width) + "x" +
+                  std::to_string(height) + " frame");
+    // Row 0 of the buffer is the top row of the image.
+    OSMesaPixelStore(OSMESA_Y_UP, 0);
+    glViewport(0, 0, width, height);
+  }
+
+  Atlas& atlas(int size) {
+    auto [it, fresh] = atlases.try_emplace(size);
+    if (fresh) {
+      glGenTextures(1, &it->second.texture);
+      glBindTexture(GL_TEXTURE_2D, it->second.texture);
+      std::vector<std::uint8_t> zero(std::size_t(Atlas::kSize) * Atlas::kSize, 0);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, Atlas::kSize, Atlas::kSize, 0, GL_RED, GL_UNSIGNED_BYTE,
+                   zero.data());
+      // Glyphs are drawn at their native size on whole pixels: nearest
+      // sampling reproduces FreeType's coverage exactly.
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    }
+    return it->second;
+  }
+
+  const Atlas::Slot& slot(Atlas& a, int size, char32_t cp) {
+    if (auto it = a.slots.find(cp); it != a.slots.end()) return it->second;
+    const GlyphBitmap& g = Font::default_font().glyph(cp, size);
+    // Next shelf when the row is full; one texel of padding around glyphs.
+    if (a.shelf_x + g.width + 1 > Atlas::kSize) {
+      a.shelf_x = 1;
+      a.shelf_y += a.shelf_h + 1;
+      a.shelf_h = 0;
+    }
+    if (a.shelf_y + g.rows + 1 > Atlas::kSize)
+      throw Error("renderer: glyph atlas for " + std::to_string(size) + " px text is full");
+    Atlas::Slot s{a.shelf_x, a.shelf_y};
+    if (g.width > 0 && g.rows > 0) {
+      glBindTexture(GL_TEXTURE_2D, a.texture);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      glTexSubImage2D(GL_TEXTURE_2D, 0, s.x, s.y, g.width, g.rows, GL_RED, GL_UNSIGNED_BYTE,
+                      g.coverage.data());
+    }
+    a.shelf_x += g.width + 1;
+    a.shelf_h = std::max(a.shelf_h, g.rows);
+    return a.slots.emplace(cp, s).first->second;
+  }
+
+  // Appends the text quads of one list, grouped into runs by pixel size.
+  void stage_texts(const Scene& scene, const DrawList& list) {
+    Font& font = Font::default_font();
+    // Sort-free grouping: one pass per distinct size, in first-use order, so
+    // the output is deterministic.
+    std::array<int, 16> sizes{};
+    std::size_t nsizes = 0;
+    for (const Text& t : list.texts) {
+      const int s = font_pixel_size(t.size_px);
+      if (std::find(sizes.begin(), sizes.begin() + long(nsizes), s) ==
+          sizes.begin() + long(nsizes)) {
+        if (nsizes == sizes.size())
+          throw Error("renderer: more than 16 text sizes in draw list '" + list.name + "'");
+        sizes[nsizes++] = s;
+      }
+    }
+    for (std::size_t k = 0; k < nsizes; ++k) {
+      const int size = sizes[k];
+      Atlas& a = atlas(size);
+      const std::size_t first = texts.size() / kTextFloats;
+      for (const Text& t : list.texts) {
+        if (font_pixel_size(t.size_px) != size) continue;
+        double ax = t.x, ay = t.y;
+        if (list.space == Space::World)
+          world_to_pixel(scene.camera, scene.width, scene.height, t.x, t.y, ax, ay);
+        const auto glyphs = font.layout(t.text, size, float(ax), float(ay), t.halign, t.valign);
+        for (const PlacedGlyph& pg : glyphs) {
+          const GlyphBitmap& g = font.glyph(pg.codepoint, size);
+          if (g.width == 0 || g.rows == 0) continue;
+          const Atlas::Slot& s = slot(a, size, pg.codepoint);
+          const float inv = 1.0f / float(Atlas::kSize);
+          const float u0 = float(s.x) * inv, v0 = float(s.y) * inv;
+          const float u1 = float(s.x + g.width) * inv, v1 = float(s.y + g.rows) * inv;
+          std::array<float, 4> qx = {float(pg.x), float(pg.x + g.width), float(pg.x + g.width),
+                                     float(pg.x)};
+          std::array<float, 4> qy = {float(pg.y), float(pg.y), float(pg.y + g.rows),
+                                     float(pg.y + g.rows)};
+          if (t.rotate90) {
+            // Anticlockwise on screen (y down): (dx, dy) -> (dy, -dx).
+            for (int c = 0; c < 4; ++c) {
+              const float dx = qx[c] - float(ax), dy = qy[c] - float(ay);
+              qx[c] = float(ax) + dy;
+              qy[c] = float(ay) - dx;
+            }
+          }
+          const std::array<float, 4> qu = {u0, u1, u1, u0};
+          const std::array<float, 4> qv = {v0, v0, v1, v1};
+          for (int c : {0, 1, 2, 0, 2, 3}) {
+            texts.push_back(qx[c]);
+            texts.push_back(qy[c]);
+            texts.push_back(qu[c]);
+            texts.push_back(qv[c]);
+            push_rgba(texts, t.color);
+          }
+        }
+      }
+      runs.push_back({size, first, texts.size() / kTextFloats - first});
+    }
+  }
+
+  void stage(const Scene& scene) {
+    circles.clear();
+    segments.clear();
+    tris.clear();
+    texts.clear();
+    ranges.clear();
+    runs.clear();
+    for (const DrawList& list : scene.lists) {
+      ListRange r{};
+      r.circle0 = circles.size() / kCircleFloats;
+      for (const Circle& c : list.circles) {
+        circles.insert(circles.end(), {c.x, c.y, c.radius});
+        push_rgba(circles, c.fill);
+        push_rgba(circles, c.outline);
+        circles.push_back(c.outline_width);
+      }
+      r.circle_n = circles.size() / kCircleFloats - r.circle0;
+      r.seg0 = segments.size() / kSegmentFloats;
+      for (const Segment& s : list.segments) {
+        segments.insert(segments.end(), {s.x0, s.y0, s.x1, s.y1, s.width});
+        push_rgba(segments, s.color);
+        segments.insert(segments.end(), {s.dash, s.gap});
+      }
+      r.seg_n = segments.size() / kSegmentFloats - r.seg0;
+      r.tri0 = tris.size() / kTriFloats;
+      for (const Triangle& t : list.triangles) {
+        // Twice the triangle's area over an edge's length is the height
+        // from the opposite vertex; disabled edges get a constant far value.
+        const double area2 = std::fabs(double(t.x[1] - t.x[0]) * double(t.y[2] - t.y[0]) -
+                                       double(t.x[2] - t.x[0]) * double(t.y[1] - t.y[0]));
+        std::array<float, 3> h{};
+        for (int k = 0; k < 3; ++k) {
+          const int a = (k + 1) % 3, b = (k + 2) % 3;
+          const double len = std::hypot(double(t.x[b] - t.x[a]), double(t.y[b] - t.y[a]));
+          h[k] = len > 0 ? float(area2 / len) : 0.0f;
+        }
+        for (int v = 0; v < 3; ++v) {
+          tris.insert(tris.end(), {t.x[v], t.y[v]});
+          push_rgba(tris, t.color[v]);
+          for (int k = 0; k < 3; ++k) {
+            const bool aa = (t.aa_edges >> k) & 1;
+            tris.push_back(aa ? (k == v ? h[k] : 0.0f) : 1e6f);
+          }
+        }
+      }
+      r.tri_n = tris.size() / kTriFloats - r.tri0;
+      r.text_begin = runs.size();
+      stage_texts(scene, list);
+      r.text_end = runs.size();
+      ranges.push_back(r);
+    }
+  }
+
+  static void upload(GLuint vbo, const std::vector<float>& data) {
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    // Orphan and refill: the driver need not wait for the previous frame.
+    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)),
+                 data.empty() ? nullptr : data.data(), GL_STREAM_DRAW);
+  }
+
+  static void attrib(GLuint index, int count, int stride_floats, std::size_t offset_floats,
+                     bool instanced) {
+    glEnableVertexAttribArray(index);
+    glVertexAttribPointer(index, count, GL_FLOAT, GL_FALSE, GLsizei(stride_floats * 4),
+                          reinterpret_cast<const void*>(offset_floats * 4));
+    glVertexAttribDivisor(index, instanced ? 1 : 0);
+  }
+
+  void disable_attribs() {
+    for (GLuint k = 0; k < 5; ++k) {
+      glDisableVertexAttribArray(k);
+      glVertexAttribDivisor(k, 0);
+    }
+  }
+
+  void draw(const Scene& scene) {
+    const float w = float(scene.width), h = float(scene.height);
+    const float ppu_world = float(scene.camera.pixels_per_unit);
+    // World: ndc = ((x - cx) * ppu * 2 / w, (y - cy) * ppu * 2 / h).
+    const std::array<float, 4> world_map = {2 * ppu_world / w, 2 * ppu_world / h,
+                                            float(-scene.camera.cx * 2 * ppu_world / w),
+                                            float(-scene.camera.cy * 2 * ppu_world / h)};
+    // Pixels: ndc = (2 px / w - 1, 1 - 2 py / h).
+    const std::array<float, 4> pixel_map = {2 / w, -2 / h, -1, 1};
+    // Text quads are always staged in pixels.
+    upload(circle_vbo, circles);
+    upload(segment_vbo, segments);
+    upload(tri_vbo, tris);
+    upload(text_vbo, texts);
+    glBindVertexArray(vao);
+    for (std::size_t li = 0; li < scene.lists.size(); ++li) {
+      const ListRange& r = ranges[li];
+      const bool world = scene.lists[li].space == Space::World;
+      const auto& map = world ? world_map : pixel_map;
+      const float ppu = world ? ppu_world : 1.0f;
+      if (r.circle_n > 0) {
+        glUseProgram(circle.id);
+        glUniform4f(circle.map, map[0], map[1], map[2], map[3]);
+        glUniform1f(circle.ppu, ppu);
+        disable_attribs();
+        glBindBuffer(GL_ARRAY_BUFFER, quad_vbo);
+        attrib(0, 2, 2, 0, false);
+        glBindBuffer(GL_ARRAY_BUFFER, circle_vbo);
+        const std::size_t o = r.circle0 * kCircleFloats;
+        attrib(1, 3, kCircleFloats, o + 0, true);
+        attrib(2, 4, kCircleFloats, o + 3, true);
+        attrib(3, 4, kCircleFloats, o + 7, true);
+        attrib(4, 1, kCircleFloats, o + 11, true);
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(r.circle_n));
+      }
+      if (r.seg_n > 0) {
+        glUseProgram(segment.id);
+        glUniform4f(segment.map, map[0], map[1], map[2], map[3]);
+        glUniform1f(segment.ppu, ppu);
+        disable_attribs();
+        glBindBuffer(GL_ARRAY_BUFFER, quad_vbo);
+        attrib(0, 2, 2, 8, false);  // the second quad: x in {0, 1}
+        glBindBuffer(GL_ARRAY_BUFFER, segment_vbo);
+        const std::size_t o = r.seg0 * kSegmentFloats;
+        attrib(1, 4, kSegmentFloats, o + 0, true);
+        attrib(2, 1, kSegmentFloats, o + 4, true);
+        attrib(3, 4, kSegmentFloats, o + 5, true);
+        attrib(4, 2, kSegmentFloats, o + 9, true);
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(r.seg_n));
+      }
+      if (r.tri_n > 0) {
+        glUseProgram(triangle.id);
+        glUniform4f(triangle.map, map[0], map[1], map[2], map[3]);
+        glUniform1f(triangle.ppu, ppu);
+        disable_attribs();
+        glBindBuffer(GL_ARRAY_BUFFER, tri_vbo);
+        attrib(0, 2, kTriFloats, 0, false);
+        attrib(1, 4, kTriFloats, 2, false);
+        attrib(2, 3, kTriFloats, 6, false);
+        glDrawArrays(GL_TRIANGLES, GLint(r.tri0 * 3), GLsizei(r.tri_n * 3));
+      }
+      for (std::size_t k = r.text_begin; k < r.text_end; ++k) {
+        const TextRun& run = runs[k];
+        if (run.vertex_n == 0) continue;
+        glUseProgram(text.id);
+        glUniform4f(text.map, pixel_map[0], pixel_map[1], pixel_map[2], pixel_map[3]);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, atlases.at(run.size).texture);
+        glUniform1i(glGetUniformLocation(text.id, "u_atlas"), 0);
+        disable_attribs();
+        glBindBuffer(GL_ARRAY_BUFFER, text_vbo);
+        attrib(0, 2, kTextFloats, 0, false);
+        attrib(1, 2, kTextFloats, 2, false);
+        attrib(2, 4, kTextFloats, 4, false);
+        glDrawArrays(GL_TRIANGLES, GLint(run.vertex0), GLsizei(run.vertex_n));
+      }
+    }
+  }
+};
+
+Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>()) {
+  if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
+    throw Error("renderer: frame size " + std::to_string(width) + "x" + std::to_string(height) +
+                " out of range 1..16384");
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         0,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
+  impl_->context = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!impl_->context)
+    throw Error("renderer: OSMesa cannot create an OpenGL 3.3 core-profile context");
+  Impl& m = *impl_;
+  try {
+    m.make_current(width, height);
+    m.circle.init(kCircleVs, kCircleFs, "circle");
+    m.segment.init(kSegmentVs, kSegmentFs, "segment");
+    m.triangle.init(kTriangleVs, kTriangleFs, "triangle");
+    m.text.init(kTextVs, kTextFs, "text");
+  } catch (...) {
+    OSMesaDestroyContext(impl_->context);
+    throw;
+  }
+  glGenVertexArrays(1, &m.vao);
+  GLuint buffers[5];
+  glGenBuffers(5, buffers);
+  m.quad_vbo = buffers[0], m.circle_vbo = buffers[1], m.segment_vbo = buffers[2];
+  m.tri_vbo = buffers[3], m.text_vbo = buffers[4];
+  // Two triangle-strip quads: corners in [-1, 1]^2 for circles, and
+  // {0, 1} x {-1, 1} for segments.
+  const float quads[16] = {-1, -1, 1, -1, -1, 1, 1, 1, 0, -1, 1, -1, 0, 1, 1, 1};
+  glBindBuffer(GL_ARRAY_BUFFER, m.quad_vbo);
+  glBufferData(GL_ARRAY_BUFFER, sizeof quads, quads, GL_STATIC_DRAW);
+  glEnable(GL_BLEND);
+  // Shaders output premultiplied colour.
+  glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+  glDisable(GL_DEPTH_TEST);
+}
+
+Renderer::~Renderer() {
+  if (impl_ && impl_->context) OSMesaDestroyContext(impl_->context);
+}
+
+const Image& Renderer::render(const Scene& scene) {
+  if (scene.width <= 0 || scene.height <= 0 || scene.width > 16384 || scene.height > 16384)
+    throw Error("renderer: scene size " + std::to_string(scene.width) + "x" +
+                std::to_string(scene.height) + " out of range 1..16384");
+  Impl& m = *impl_;
+  m.make_current(scene.width, scene.height);
+  const Rgba& bg = scene.background;
+  glClearColor(bg.r * bg.a, bg.g * bg.a, bg.b * bg.a, bg.a);
+  glClear(GL_COLOR_BUFFER_BIT);
+  m.stage(scene);
+  m.draw(scene);
+  glFinish();
+  // A translucent background leaves premultiplied pixels; PNG wants straight
+  // alpha.
+  if (bg.a < 1.0f) {
+    for (std::size_t p = 0; p < m.frame.rgba.size(); p += 4) {
+      const unsigned a = m.frame.rgba[p + 3];
+      if (a == 0 || a == 255) continue;
+      for (int c = 0; c < 3; ++c)
+        m.frame.rgba[p + c] =
+            static_cast<std::uint8_t>(std::min(255u, (m.frame.rgba[p + c] * 255u + a / 2) / a));
+    }
+  }
+  return m.frame;
+}
+
+std::string Renderer::gl_info() const {
+  OSMesaMakeCurrent(impl_->context, impl_->frame.rgba.data(), GL_UNSIGNED_BYTE, impl_->frame.width,
+                    impl_->frame.height);
+  const auto* v = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+  const auto* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  return std::string(v ? v : "?") + " / " + (r ? r : "?");
+}
+
+}  // namespace rubble::render

@@ -1,0 +1,198 @@
+// video.cpp — MP4 writing with FFmpeg (API of FFmpeg 5.1).
+#include "rubble/render/video.hpp"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libavutil/imgutils.h>
+#include <libavutil/opt.h>
+#include <libswscale/swscale.h>
+}
+
+#include <cstdio>
+
+#include "rubble/error.hpp"
+
+namespace rubble::render {
+
+namespace {
+
+std::string av_message(int code) {
+  char buf[AV_ERROR_MAX_STRING_SIZE] = {};
+  av_strerror(code, buf, sizeof buf);
+  return buf;
+}
+
+}  // namespace
+
+struct VideoWriter::Impl {
+  std::string path;
+  AVFormatContext* format = nullptr;
+  AVCodecContext* codec = nullptr;
+  AVStream* stream = nullptr;
+  AVFrame* frame = nullptr;
+  AVPacket* packet = nullptr;
+  SwsContext* sws = nullptr;
+  int width = 0, height = 0;  // of the images added
+  int frames = 0;
+  std::string encoder, warning;
+
+  void fail(const std::string& what, int code) {
+    const std::string msg = "video " + path + ": " + what + (code ? ": " + av_message(code) : "");
+    release();
+    throw Error(msg);
+  }
+
+  // Sends a frame (or nullptr to flush) and writes every packet it yields.
+  void encode(AVFrame* f) {
+    int rc = avcodec_send_frame(codec, f);
+    if (rc < 0) fail("encoding failed", rc);
+    while (true) {
+      rc = avcodec_receive_packet(codec, packet);
+      if (rc == AVERROR(EAGAIN) || rc == AVERROR_EOF) return;
+      if (rc < 0) fail("encoding failed", rc);
+      av_packet_rescale_ts(packet, codec->time_base, stream->time_base);
+      packet->stream_index = stream->index;
+      rc = av_interleaved_write_frame(format, packet);
+      if (rc < 0) fail("writing failed", rc);
+    }
+  }
+
+  void release() {
+    if (sws) sws_freeContext(sws), sws = nullptr;
+    if (frame) av_frame_free(&frame);
+    if (packet) av_packet_free(&packet);
+    if (codec) avcodec_free_context(&codec);
+    if (format) {
+      if (format->pb) avio_closep(&format->pb);
+      avformat_free_context(format);
+      format = nullptr;
+    }
+    stream = nullptr;
+  }
+};
+
+VideoWriter::VideoWriter() : impl_(std::make_unique<Impl>()) {}
+
+VideoWriter::~VideoWriter() {
+  try {
+    if (is_open()) close();
+  } catch (...) {
+    impl_->release();
+  }
+}
+
+bool VideoWriter::is_open() const {
+  return impl_->format != nullptr;
+}
+int VideoWriter::frames() const {
+  return impl_->frames;
+}
+std::string VideoWriter::encoder_name() const {
+  return impl_->encoder;
+}
+std::string VideoWriter::warning() const {
+  return impl_->warning;
+}
+
+void VideoWriter::open(const std::string& path, int width, int height, int fps,
+                       const VideoOptions& options) {
+  Impl& m = *impl_;
+  if (is_open()) throw Error("video " + path + ": writer already open on " + m.path);
+  m.path = path;
+  m.frames = 0;
+  m.warning.clear();
+  if (width < 2 || height < 2 || fps <= 0)
+    throw Error("video " + path + ": need width, height >= 2 and fps > 0");
+  m.width = width;
+  m.height = height;
+  // yuv420p subsamples 2x2: the encoded size is even.
+  const int ew = width & ~1, eh = height & ~1;
+
+  int rc = avformat_alloc_output_context2(&m.format, nullptr, "mp4", path.c_str());
+  if (rc < 0 || !m.format) m.fail("cannot create an MP4 container", rc);
+
+  // libx264 first; else any H.264 encoder; else MPEG-4 part 2.
+  const AVCodec* enc = avcodec_find_encoder_by_name(options.encoder.c_str());
+  if (!enc) {
+    enc = avcodec_find_encoder(AV_CODEC_ID_H264);
+    if (!enc) enc = avcodec_find_encoder(AV_CODEC_ID_MPEG4);
+    if (!enc) m.fail("no H.264 or MPEG-4 encoder in this FFmpeg build", 0);
+    m.warning = "encoder '" + options.encoder + "' not available, using '" + enc->name + "'";
+    std::fprintf(stderr, "warning: video %s: %s\n", path.c_str(), m.warning.c_str());
+  }
+  m.encoder = enc->name;
+  m.stream = avformat_new_stream(m.format, nullptr);
+  m.codec = avcodec_alloc_context3(enc);
+  m.packet = av_packet_alloc();
+  m.frame = av_frame_alloc();
+  if (!m.stream || !m.codec || !m.packet || !m.frame) m.fail("out of memory", 0);
+  m.codec->width = ew;
+  m.codec->height = eh;
+  m.codec->time_base = AVRational{1, fps};
+  m.codec->framerate = AVRational{fps, 1};
+  m.codec->pix_fmt = AV_PIX_FMT_YUV420P;
+  m.codec->gop_size = 2 * fps;
+  // swscale's RGB->YUV uses BT.601 coefficients in limited range: say so.
+  m.codec->colorspace = AVCOL_SPC_SMPTE170M;
+  m.codec->color_range = AVCOL_RANGE_MPEG;
+  if (m.format->oformat->flags & AVFMT_GLOBALHEADER) m.codec->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
+  if (m.encoder == "libx264") {
+    av_opt_set(m.codec->priv_data, "preset", options.preset.c_str(), 0);
+    av_opt_set(m.codec->priv_data, "crf", std::to_string(options.crf).c_str(), 0);
+    // High profile at yuv420p plays in every browser.
+    av_opt_set(m.codec->priv_data, "profile", "high", 0);
+  } else {
+    m.codec->bit_rate = std::int64_t(ew) * eh * fps / 8;
+  }
+  rc = avcodec_open2(m.codec, enc, nullptr);
+  if (rc < 0) m.fail(std::string("cannot open encoder ") + enc->name, rc);
+  rc = avcodec_parameters_from_context(m.stream->codecpar, m.codec);
+  if (rc < 0) m.fail("cannot set stream parameters", rc);
+  m.stream->time_base = m.codec->time_base;
+
+  rc = avio_open(&m.format->pb, path.c_str(), AVIO_FLAG_WRITE);
+  if (rc < 0) m.fail("cannot open for writing", rc);
+  AVDictionary* mux = nullptr;
+  av_dict_set(&mux, "movflags", "+faststart", 0);
+  rc = avformat_write_header(m.format, &mux);
+  av_dict_free(&mux);
+  if (rc < 0) m.fail("cannot write the MP4 header", rc);
+
+  m.frame->format = AV_PIX_FMT_YUV420P;
+  m.frame->width = ew;
+  m.frame->height = eh;
+  rc = av_frame_get_buffer(m.frame, 0);
+  if (rc < 0) m.fail("cannot allocate a frame", rc);
+  m.sws = sws_getContext(ew, eh, AV_PIX_FMT_RGBA, ew, eh, AV_PIX_FMT_YUV420P, SWS_POINT, nullptr,
+                         nullptr, nullptr);
+  if (!m.sws) m.fail("cannot create the RGBA -> yuv420p converter", 0);
+}
+
+void VideoWriter::add(const Image& image) {
+  Impl& m = *impl_;
+  if (!is_open()) throw Error("video: add() before open()");
+  if (image.width != m.width || image.height != m.height)
+    throw Error("video " + m.path + ": frame " + std::to_string(m.frames) + " is " +
+                std::to_string(image.width) + "x" + std::to_string(image.height) +
+                ", the movie is " + std::to_string(m.width) + "x" + std::to_string(m.height));
+  // The encoder may still hold the previous frame's buffer.
+  int rc = av_frame_make_writable(m.frame);
+  if (rc < 0) m.fail("cannot reuse the frame buffer", rc);
+  const std::uint8_t* src[1] = {image.rgba.data()};
+  const int stride[1] = {4 * image.width};
+  sws_scale(m.sws, src, stride, 0, m.frame->height, m.frame->data, m.frame->linesize);
+  m.frame->pts = m.frames++;
+  m.encode(m.frame);
+}
+
+void VideoWriter::close() {
+  Impl& m = *impl_;
+  if (!is_open()) return;
+  m.encode(nullptr);
+  const int rc = av_write_trailer(m.format);
+  if (rc < 0) m.fail("cannot finish the MP4 file", rc);
+  m.release();
+}
+
+}  // namespace rubble::render
