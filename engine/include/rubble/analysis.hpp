@@ -1,0 +1,332 @@
+// rubble/analysis.hpp — the science of a configuration: quadron areas,
+// particle-scale stress, force chains and the propagation metrics of an
+// impact (Huang et al., "Force chains bias the dynamic response to impacts in
+// rubble-pile asteroids", Sec. 2.1-2.2 and 3.2-3.3).
+//
+// Inputs are plain spans (structure of arrays, each of length N) and the
+// contact list of rubble/contact.hpp; nothing here needs a World. Every
+// function is deterministic: the same inputs give the same bits (fixed
+// summation orders, sorts with total orders, no hashing).
+//
+// Contact network (Ball & Blumenfeld 2002; Blumenfeld 2004; paper Sec. 2.1):
+//   - nodes are contact points c = x_i + (r_i - overlap/2) n;
+//   - around each particle its contact points are joined anticlockwise by
+//     edges r_q (edge k of particle p runs from p's k-th to (k+1)-th contact);
+//   - cells are the faces of this planar graph. A face is traversed by the
+//     rule "the edge of p that ends at the contact with q is followed by the
+//     edge of q that starts at that contact"; this is a permutation of the
+//     directed edges, so every edge lies on exactly one face. Voids come out
+//     clockwise (negative signed area), as in the paper's Fig. 1;
+//   - particle centroid = mean of its network contact points, cell centroid
+//     = mean of the cell's nodes (counted once per visit);
+//   - the quadron of edge r_q (particle p, cell c) has the diagonals r_q and
+//     R_q = (cell centroid) - (particle centroid). Its area is the signed
+//     area of the quadrilateral (P, a, C, b):
+//         A_q = 1/2 (R_q x r_q) = 1/2 (R_x r_y - R_y r_x).
+//     The paper writes 1/2 (C_q - C_q^T) = A_q [[0, 1], [-1, 0]] with
+//     C_q = r_q (x) R_q, i.e. A_q = 1/2 (r_x R_y - r_y R_x); with its edges
+//     anticlockwise around particles that is minus the area, so the sign here
+//     is flipped to make convex quadrons positive. The factor 1/2 is exact:
+//     a quadrilateral's area is half the cross product of its diagonals.
+//
+// Stated rules:
+//   - Rattlers: particles with fewer than 2 contacts are removed from the
+//     network together with their contacts, repeatedly, until every remaining
+//     particle has >= 2 network contacts (the 2-core of the contact graph).
+//     Rattlers own no quadron: area 0, stress NaN (undefined); statistics skip
+//     NaN. Their contact forces still act on their network neighbours' stress.
+//   - Outer boundary: in each connected component of the network the face
+//     with the largest positive signed area is the outer boundary, not a cell.
+//     An edge on it gets a closing quadron whose cell point is the midpoint of
+//     the edge, i.e. the triangle (particle centroid, a, b). Then the sum of
+//     all A_q equals exactly (to rounding) the area enclosed by the boundary
+//     polygon through the outer contact points.
+//   - Overlapping quadrons: A_q = area(P, a, b) + area(a, C, b), the slice
+//     of the particle's contact polygon fanned from its centroid plus the
+//     slice of the cell fanned from the cell centroid. A quadron overlaps its
+//     neighbours when a slice is inverted (the cell centroid not strictly on
+//     the cell side of r_q: star-like or tortuous cells). It keeps its signed
+//     area, so the tessellation stays exact; the fraction of sum |A_q| in such
+//     quadrons is reported (paper: < 0.22%). Non-convex quadrons (diagonals not
+//     crossing) that do not overlap are counted separately: they tile the
+//     cell without overlap.
+//   - A particle whose area comes out <= 0 (e.g. a 2-contact particle on a
+//     surface bridge, whose two edges coincide) has undefined stress (NaN).
+//   - Components nested inside another component's void are not detected;
+//     their area is then counted twice (never seen in formed aggregates).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "rubble/contact.hpp"
+#include "rubble/units.hpp"
+
+namespace rubble {
+
+// ---------------------------------------------------------------- quadrons
+
+// One quadron: edge r_q of particle p from node a to node b (anticlockwise
+// around p), bounded by cell c.
+struct Quadron {
+  std::int32_t particle = 0;                  // p
+  std::int32_t cell = 0;                      // index into QuadronTessellation::cells
+  std::int32_t contact_a = 0, contact_b = 0;  // contact indices of nodes a, b
+  double ax = 0, ay = 0, bx = 0, by = 0;      // node positions (m)
+  double area = 0;                            // signed A_q (m^2)
+  bool overlapping = false;                   // a fan slice is inverted: overlaps its neighbours
+  bool convex = true;                         // diagonals r_q and R_q cross
+  bool outer = false;  // closed by the boundary polygon (cell is an outer face)
+};
+
+// A face of the contact network: a void cell or an outer boundary.
+struct Cell {
+  std::int32_t first = 0, count = 0;  // its edges: QuadronTessellation::face_edges[first, +count)
+  std::int32_t component = 0;         // connected component of the network
+  double cx = 0, cy = 0;              // centroid, mean of the nodes (m)
+  double signed_area = 0;             // shoelace area of the node polygon (m^2), < 0 for voids
+  bool outer = false;                 // outer boundary of its component
+};
+
+struct QuadronTessellation {
+  // Per particle (N).
+  std::vector<double> area;                    // A_p = sum of its A_q (m^2), 0 for rattlers
+  std::vector<double> centroid_x, centroid_y;  // mean network contact point (m), NaN for rattlers
+  std::vector<std::int32_t> coordination;      // number of contacts (all of them)
+  std::vector<std::uint8_t> rattler;           // 1: not in the network
+  std::vector<std::uint8_t> boundary;          // 1: has an edge on an outer boundary
+  // Per contact (contacts.size()): 1 if both particles are in the network.
+  std::vector<std::uint8_t> network_contact;
+  // Quadrons grouped by particle (ascending), anticlockwise within a particle.
+  std::vector<Quadron> quadrons;
+  std::vector<std::int32_t> particle_first;  // (N + 1) quadrons of p: [first[p], first[p+1])
+  // Faces; face_edges holds quadron indices in traversal order (clockwise
+  // around voids, anticlockwise along outer boundaries).
+  std::vector<Cell> cells;
+  std::vector<std::int32_t> face_edges;
+  int components = 0;
+  // Totals.
+  double total_area = 0;      // sum of all A_q (m^2)
+  double boundary_area = 0;   // area enclosed by the outer boundary polygons (m^2)
+  double abs_area = 0;        // sum |A_q| (m^2)
+  double overlap_area = 0;    // sum |A_q| over overlapping quadrons (m^2)
+  double nonconvex_area = 0;  // sum |A_q| over non-convex quadrons (m^2), overlapping included
+  int void_cells = 0;         // faces that are not outer boundaries
+  int inverted_cells = 0;     // non-outer faces with positive signed area (non-planar input)
+
+  // |total_area - boundary_area| / boundary_area (0 for an empty network).
+  double tessellation_rel_error() const;
+  // overlap_area / abs_area and nonconvex_area / abs_area (0 for an empty network).
+  double overlap_fraction() const;
+  double nonconvex_fraction() const;
+};
+
+// Builds the contact network, its cells and quadrons into `out` (its vectors
+// are reused; a few temporaries are allocated per call). Throws rubble::Error for
+// a contact with i >= j, an index out of range, a non-finite value, or a pair
+// listed twice.
+void compute_quadrons(std::span<const double> x, std::span<const double> y,
+                      std::span<const double> radius, std::span<const Contact> contacts,
+                      QuadronTessellation& out);
+
+// ------------------------------------------------------------------ stress
+
+// Per-particle inputs of the stress tensor (each of length N).
+struct StressInput {
+  std::span<const double> radius;   // m
+  std::span<const double> inertia;  // J (kg m^2)
+  std::span<const double> omega;    // angular velocity (rad/s)
+  std::span<const double> torque;   // total torque J domega/dt (N m)
+  std::span<const Contact> contacts;
+};
+
+// The bracket of the paper's eq. 3 (N x 4, row-major xx, xy, yx, yy; N m):
+//   M_p = sum_j f (x) r + [[J w^2, J dw/dt], [-J dw/dt, J w^2]],
+// M_ab = sum_j f_a r_b, f = force of j on p, r = p's centre to the contact
+// point. Contacts are summed in their list order.
+void stress_moment(const StressInput& in, std::span<double> out_moment);
+
+// sigma_p = M_p / A_p (N x 4, same layout as the record's stress field, N/m
+// in SI); NaN where A_p <= 0 (rattlers, degenerate areas). `scale`
+// multiplies the result: 1 for SI, 1/sigma0 for the nondimensional stress.
+void particle_stress(const StressInput& in, std::span<const double> area, double scale,
+                     std::span<double> out_stress);
+
+// 1/sigma0 of the nondimensional units (sigma~ = sigma/sigma0).
+double nondimensional_stress_scale(const Units& units);
+
+// --------------------------------------------------------------- structure
+
+// Value of the q-quantile (0 <= q <= 1) of the finite entries of `values`,
+// linear interpolation between order statistics (position q*(n-1)); NaN if
+// there is none. Sorts a copy into `scratch`.
+double quantile(std::span<const double> values, double q, std::vector<double>& scratch);
+
+// Flags values > quantile(values, 1 - fraction): the top `fraction` of the
+// finite entries (ties at the threshold are excluded). NaN entries get 0.
+void top_fraction(std::span<const double> values, double fraction,
+                  std::span<std::uint8_t> out_flags, std::vector<double>& scratch);
+
+struct StructureOptions {
+  double chain_fraction = 0.5;   // force chains: top fraction of |Tr| (0.5: above the median)
+  double trace_threshold = 100;  // P(|Tr(sigma~0)| > threshold)
+  int histogram_bins = 40;       // bins of the |Tr| distribution over [0, max]
+};
+
+// Exponential-tail fit of the |Tr| distribution: for x > x0 (the median),
+// P(X > x | X > x0) = exp(-(x - x0)/scale); maximum-likelihood scale = mean
+// of (x - x0) over the tail; ks = Kolmogorov-Smirnov distance of the tail's
+// empirical survival function from the fit (0 = perfect).
+struct TailFit {
+  double x0 = 0, scale = 0, ks = 0;
+  int samples = 0;
+};
+
+// Fits the tail of `values` above x0 (finite entries only), see TailFit.
+TailFit fit_exponential_tail(std::span<const double> values, double x0);
+
+struct StructureInput {
+  std::span<const double> x, y, radius, mass, inertia, omega, torque;  // (N), SI
+  std::span<const Contact> contacts;
+  Units units{};
+};
+
+struct StructureReport {
+  QuadronTessellation tessellation;
+  std::vector<double> stress;       // (N x 4) nondimensional sigma~0, NaN where undefined
+  std::vector<double> trace;        // (N) Tr(sigma~0), NaN where undefined (< 0: compression)
+  std::vector<std::uint8_t> chain;  // (N) 1: force-chain particle
+  // |Tr| distribution: histogram over [0, max|Tr|] (probability density).
+  std::vector<double> histogram_edges;    // (bins + 1)
+  std::vector<double> histogram_density;  // (bins)
+  TailFit tail;
+  double median_abs_trace = 0, max_abs_trace = 0, median_over_max = 0;
+  double p_trace_above = 0;    // fraction of defined particles with |Tr| > trace_threshold
+  int stressed_particles = 0;  // particles with a defined stress
+  int rattlers = 0;
+  double coordination_all = 0;          // 2 * contacts / N
+  double coordination_no_rattlers = 0;  // 2 * network contacts / network particles
+  // Filling fraction: disk area inside the boundary polygon over its area.
+  // Network particles count pi r^2 minus the circular segments their outer
+  // edges cut off; rattlers count pi r^2 when their centre is inside.
+  double filling_fraction = 0;
+  double com_x = 0, com_y = 0;    // centre of mass (m)
+  double radius_of_gyration = 0;  // R_g = sqrt(sum m r^2 / sum m) about the COM (m)
+};
+
+StructureReport analyze_structure(const StructureInput& in, const StructureOptions& options);
+
+// ------------------------------------------------------------- propagation
+
+struct PropagationOptions {
+  double alpha = 0.01;       // u_th = alpha * u_impact
+  double u_threshold = 0;    // > 0: absolute u_th (nondimensional), overrides alpha
+  int window_steps = 50;     // T of u_w, in steps
+  double s1_fraction = 0.5;  // S1: top fraction of pre-impact |Tr|
+  double s2_fraction = 0.3;  // S2: top fraction of dynamic shear max(|s12|, |s21|)
+  double bin_width = 1.0;    // chain-speed distance bins (units of l0)
+};
+
+// The pre-impact configuration and the impact.
+struct PropagationSetup {
+  std::span<const double> x, y, mass, radius;      // (N) pre-impact, SI
+  std::span<const double> pre_trace;               // (N) Tr(sigma~0), NaN where undefined
+  std::span<const std::int32_t> pre_coordination;  // (N) pre-impact contacts, or empty
+  Units units{};
+  double dt = 0;           // step (s)
+  double impact_time = 0;  // run time of the impulse (s): tau = (t - impact_time)/t0
+  int impact_particle = 0;
+  double impact_dir_x = 1, impact_dir_y = 0;  // direction of the velocity impulse
+  double u_impact = 1;                        // |impulse| / v0
+};
+
+// One frame after the impact.
+struct PropagationFrame {
+  std::int64_t step = 0;                 // steps since the start of the run
+  double time = 0;                       // s
+  std::span<const double> x, y, vx, vy;  // (N) SI
+  std::span<const Contact> contacts;     // empty: no failures / scattered counts
+  bool has_contacts = false;
+  std::span<const double> stress;  // (N x 4) sigma~, empty: eta is NaN
+};
+
+struct FailureEvent {
+  std::int32_t i = 0, j = 0;
+  double x = 0, y = 0;      // contact point (m)
+  std::uint32_t flags = 0;  // ContactFlags
+  bool chain_pair = false;  // exactly one of i, j is a force-chain particle
+};
+
+struct FrameMetrics {
+  std::int64_t step = 0;
+  double tau = 0;                    // t / t0
+  double D = 0;                      // mean propagating distance / R_g (0 if none moves)
+  int moving = 0;                    // particles with u > u_th
+  std::array<double, 8> D_sector{};  // D per sector (see PropagationAnalyzer)
+  std::array<int, 8> moving_sector{};
+  double u_w = 0;  // (D(tau) - D(tau - T)) / T, NaN before tau0 + T
+  double eta = 0;  // N(S1 n S2) / N(S2), NaN without stress
+  // Contact measures; -1 when the frame carries no contacts.
+  int sliding = 0, rolling = 0;  // contacts with the failure flag
+  int failures_chain_pair = 0;   // failing contacts between a chain and a non-chain particle
+  std::vector<FailureEvent> failures;
+  int zero_coordination = 0;            // particles without contacts
+  std::vector<std::int32_t> scattered;  // coordination 0 now, > 0 before the impact
+  // Speed of force-chain particles vs distance from the impact point:
+  // bin k covers [k, k+1) * bin_width * l0; mean and max of u / u_impact.
+  std::vector<double> chain_speed_mean, chain_speed_max;
+  std::vector<std::int32_t> chain_speed_count;
+};
+
+// Dynamic measures of the paper's Sec. 3.2-3.3 over a sequence of frames.
+//   - Distances are measured from the impact point r_impact, the impacted
+//     particle's pre-impact position, and normalised by the pre-impact R_g:
+//       D = sum_i H(u_i - u_th) |r_i - r_impact| / (R_g sum_i H(u_i - u_th)),
+//     H(x) = 1 for x > 0 (strictly faster than u_th); D = 0 while none is.
+//   - Sectors: the plane around r_impact is cut into 8 sectors of 45 degrees;
+//     sector 1 (index 0) spans [0, 45) degrees measured anticlockwise from the
+//     impact direction, sector k spans [45(k-1), 45k). A particle at r_impact
+//     belongs to sector 1. D_sector[k] uses only the particles of sector k.
+//   - u_w(tau) = (D(tau) - D(tau - T)) / T with T = window_steps * dt / t0;
+//     D(tau - T) is interpolated linearly between the bracketing frames.
+//   - eta = N(S1 n S2) / N(S2), S1 = top s1_fraction of pre-impact |Tr|,
+//     S2 = top s2_fraction of the dynamic shear max(|s12|, |s21|) of this
+//     frame; both over particles with a defined stress in their frame.
+//   - Force chains for the chain speeds and failure pairs are S1.
+class PropagationAnalyzer {
+ public:
+  // Throws rubble::Error for a bad impact particle, a zero impact direction,
+  // u_impact <= 0, dt <= 0 or spans of different lengths.
+  PropagationAnalyzer(const PropagationSetup& setup, const PropagationOptions& options);
+
+  // Frames must come in increasing step order (throws otherwise).
+  const FrameMetrics& add_frame(const PropagationFrame& frame);
+
+  const std::vector<FrameMetrics>& frames() const { return frames_; }
+  const std::vector<std::uint8_t>& chain() const { return s1_; }
+  double radius_of_gyration() const { return rg_; }
+  double u_threshold() const { return u_th_; }
+  double impact_x() const { return impact_x_; }
+  double impact_y() const { return impact_y_; }
+  // Sector (0..7) of the vector (dx, dy) from the impact point.
+  int sector_of(double dx, double dy) const;
+
+ private:
+  PropagationOptions options_;
+  Units units_{};
+  double dt_ = 0;
+  std::vector<std::uint8_t> s1_;
+  std::vector<double> radius_;
+  std::vector<std::int32_t> pre_coordination_;
+  double impact_x_ = 0, impact_y_ = 0, dir_x_ = 1, dir_y_ = 0;
+  double u_impact_ = 1, u_th_ = 0, rg_ = 0, impact_time_ = 0;
+  std::size_t n_ = 0;
+  std::vector<FrameMetrics> frames_;
+  std::vector<double> shear_, scratch_;
+  std::vector<std::uint8_t> s2_;
+  std::vector<std::int32_t> coordination_;
+};
+
+}  // namespace rubble

@@ -1,0 +1,439 @@
+// metrics.cpp — pre-impact structure (force chains, |Tr| statistics,
+// coordination, filling fraction, R_g) and the dynamic propagation measures
+// of Huang et al. Sec. 3.2-3.3 (D, D per sector, u_w, eta, failures,
+// scattered particles, chain speeds vs distance).
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rubble/analysis.hpp"
+#include "rubble/error.hpp"
+
+namespace rubble {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+inline double cross(double ax, double ay, double bx, double by) {
+  return ax * by - ay * bx;
+}
+
+// Winding number of the point (px, py) about the outer boundary polygons of
+// a tessellation (non-zero: inside).
+int winding_number(const QuadronTessellation& t, double px, double py) {
+  int w = 0;
+  for (const Quadron& q : t.quadrons) {
+    if (!q.outer) continue;
+    const double s = cross(q.bx - q.ax, q.by - q.ay, px - q.ax, py - q.ay);
+    if (q.ay <= py) {
+      if (q.by > py && s > 0) ++w;
+    } else if (q.by <= py && s < 0) {
+      --w;
+    }
+  }
+  return w;
+}
+
+// Kolmogorov-Smirnov distance between the sorted sample `tail` (all > x0)
+// and the exponential CDF 1 - exp(-(x - x0)/scale).
+double ks_exponential(const std::vector<double>& tail, double x0, double scale) {
+  const double m = static_cast<double>(tail.size());
+  double d = 0;
+  for (std::size_t k = 0; k < tail.size(); ++k) {
+    const double f = 1.0 - std::exp(-(tail[k] - x0) / scale);
+    d = std::max(d, std::max(static_cast<double>(k + 1) / m - f, f - static_cast<double>(k) / m));
+  }
+  return d;
+}
+
+void require_length(std::size_t got, std::size_t n, const char* what, const char* call) {
+  if (got != n) {
+    throw Error(std::string(call) + ": " + what + " has " + std::to_string(got) +
+                " entries, expected " + std::to_string(n));
+  }
+}
+
+}  // namespace
+
+TailFit fit_exponential_tail(std::span<const double> values, double x0) {
+  TailFit fit;
+  fit.x0 = x0;
+  std::vector<double> tail;
+  for (double v : values) {
+    if (std::isfinite(v) && v > x0) tail.push_back(v);
+  }
+  fit.samples = static_cast<int>(tail.size());
+  if (tail.empty()) return fit;
+  std::sort(tail.begin(), tail.end());
+  // Maximum likelihood of a shifted exponential: the mean excess over x0.
+  double sum = 0;
+  for (double v : tail) sum += v - x0;
+  fit.scale = sum / static_cast<double>(tail.size());
+  fit.ks = fit.scale > 0 ? ks_exponential(tail, x0, fit.scale) : 1.0;
+  return fit;
+}
+
+double quantile(std::span<const double> values, double q, std::vector<double>& scratch) {
+  scratch.clear();
+  for (double v : values) {
+    if (std::isfinite(v)) scratch.push_back(v);
+  }
+  if (scratch.empty()) return kNaN;
+  std::sort(scratch.begin(), scratch.end());
+  const double pos = std::clamp(q, 0.0, 1.0) * static_cast<double>(scratch.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, scratch.size() - 1);
+  const double w = pos - static_cast<double>(lo);
+  return w == 0 ? scratch[lo] : scratch[lo] + w * (scratch[hi] - scratch[lo]);
+}
+
+void top_fraction(std::span<const double> values, double fraction,
+                  std::span<std::uint8_t> out_flags, std::vector<double>& scratch) {
+  require_length(out_flags.size(), values.size(), "out_flags", "top_fraction");
+  std::fill(out_flags.begin(), out_flags.end(), std::uint8_t{0});
+  if (!(fraction > 0)) return;
+  const double threshold = quantile(values, 1.0 - fraction, scratch);
+  if (std::isnan(threshold)) return;
+  // fraction >= 1 takes every finite value, including those at the minimum.
+  const bool all = fraction >= 1;
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (std::isfinite(values[k]) && (all || values[k] > threshold)) out_flags[k] = 1;
+  }
+}
+
+StructureReport analyze_structure(const StructureInput& in, const StructureOptions& options) {
+  const std::size_t n = in.x.size();
+  const char* call = "analyze_structure";
+  require_length(in.y.size(), n, "y", call);
+  require_length(in.radius.size(), n, "radius", call);
+  require_length(in.mass.size(), n, "mass", call);
+  require_length(in.inertia.size(), n, "inertia", call);
+  require_length(in.omega.size(), n, "omega", call);
+  require_length(in.torque.size(), n, "torque", call);
+  if (options.histogram_bins < 1) {
+    throw Error("analyze_structure: histogram_bins = " + std::to_string(options.histogram_bins) +
+                ": must be >= 1");
+  }
+
+  StructureReport r;
+  QuadronTessellation& t = r.tessellation;
+  compute_quadrons(in.x, in.y, in.radius, in.contacts, t);
+
+  // Nondimensional stress and its trace (negative = compression).
+  r.stress.resize(4 * n);
+  particle_stress(StressInput{in.radius, in.inertia, in.omega, in.torque, in.contacts}, t.area,
+                  nondimensional_stress_scale(in.units), r.stress);
+  r.trace.resize(n);
+  std::vector<double> abs_trace(n);
+  for (std::size_t p = 0; p < n; ++p) {
+    r.trace[p] = r.stress[4 * p] + r.stress[4 * p + 3];
+    abs_trace[p] = std::abs(r.trace[p]);
+  }
+
+  // |Tr| statistics over the particles with a defined stress.
+  std::vector<double> sorted;
+  r.median_abs_trace = quantile(abs_trace, 0.5, sorted);
+  r.stressed_particles = static_cast<int>(sorted.size());
+  r.chain.resize(n);
+  top_fraction(abs_trace, options.chain_fraction, r.chain, sorted);
+  // top_fraction re-sorted `sorted`; it holds the finite |Tr| ascending.
+  const int bins = options.histogram_bins;
+  r.histogram_edges.assign(static_cast<std::size_t>(bins) + 1, 0.0);
+  r.histogram_density.assign(static_cast<std::size_t>(bins), 0.0);
+  if (!sorted.empty()) {
+    r.max_abs_trace = sorted.back();
+    r.median_over_max = r.max_abs_trace > 0 ? r.median_abs_trace / r.max_abs_trace : 0;
+    int above = 0;
+    for (double v : sorted) above += v > options.trace_threshold ? 1 : 0;
+    r.p_trace_above = static_cast<double>(above) / static_cast<double>(sorted.size());
+
+    // Histogram as a probability density over [0, max].
+    const double width = r.max_abs_trace > 0 ? r.max_abs_trace / bins : 1.0;
+    for (int b = 0; b <= bins; ++b) r.histogram_edges[b] = width * b;
+    for (double v : sorted) {
+      const int b = std::min(bins - 1, static_cast<int>(v / width));
+      r.histogram_density[b] += 1.0;
+    }
+    for (double& d : r.histogram_density) d /= static_cast<double>(sorted.size()) * width;
+
+    // Exponential tail above the median.
+    r.tail = fit_exponential_tail(sorted, r.median_abs_trace);
+  } else {
+    r.median_abs_trace = 0;
+  }
+
+  // Coordination numbers with and without rattlers.
+  int network_particles = 0, network_contacts = 0;
+  for (std::size_t p = 0; p < n; ++p) network_particles += t.rattler[p] ? 0 : 1;
+  for (std::uint8_t c : t.network_contact) network_contacts += c;
+  r.rattlers = static_cast<int>(n) - network_particles;
+  r.coordination_all =
+      n > 0 ? 2.0 * static_cast<double>(in.contacts.size()) / static_cast<double>(n) : 0;
+  r.coordination_no_rattlers =
+      network_particles > 0 ? 2.0 * network_contacts / static_cast<double>(network_particles) : 0;
+
+  // Filling fraction: disk area inside the boundary polygon over its area.
+  // An outer edge a -> b of p (anticlockwise around p's centre by the angle
+  // delta) cuts off the circular segment r^2/2 (delta - sin delta) of p's disk.
+  if (t.boundary_area > 0) {
+    double disk = 0;
+    for (std::size_t p = 0; p < n; ++p) {
+      const double full = std::numbers::pi * in.radius[p] * in.radius[p];
+      if (!t.rattler[p]) {
+        disk += full;
+      } else if (winding_number(t, in.x[p], in.y[p]) != 0) {
+        disk += full;
+      }
+    }
+    for (const Quadron& q : t.quadrons) {
+      if (!q.outer) continue;
+      const double ux = q.ax - in.x[q.particle], uy = q.ay - in.y[q.particle];
+      const double vx = q.bx - in.x[q.particle], vy = q.by - in.y[q.particle];
+      double delta = std::atan2(cross(ux, uy, vx, vy), ux * vx + uy * vy);
+      if (delta <= 0) delta += 2 * std::numbers::pi;
+      const double rp = in.radius[q.particle];
+      disk -= 0.5 * rp * rp * (delta - std::sin(delta));
+    }
+    r.filling_fraction = disk / t.boundary_area;
+  }
+
+  // Centre of mass and radius of gyration (mass weights, about the COM).
+  double msum = 0, mx = 0, my = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    msum += in.mass[p];
+    mx += in.mass[p] * in.x[p];
+    my += in.mass[p] * in.y[p];
+  }
+  if (msum > 0) {
+    r.com_x = mx / msum;
+    r.com_y = my / msum;
+    double i2 = 0;
+    for (std::size_t p = 0; p < n; ++p) {
+      const double dx = in.x[p] - r.com_x, dy = in.y[p] - r.com_y;
+      i2 += in.mass[p] * (dx * dx + dy * dy);
+    }
+    r.radius_of_gyration = std::sqrt(i2 / msum);
+  }
+  return r;
+}
+
+// ------------------------------------------------------------- propagation
+
+PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
+                                         const PropagationOptions& options)
+    : options_(options), units_(setup.units), dt_(setup.dt) {
+  const char* call = "PropagationAnalyzer";
+  n_ = setup.x.size();
+  require_length(setup.y.size(), n_, "y", call);
+  require_length(setup.mass.size(), n_, "mass", call);
+  require_length(setup.radius.size(), n_, "radius", call);
+  require_length(setup.pre_trace.size(), n_, "pre_trace", call);
+  if (!setup.pre_coordination.empty()) {
+    require_length(setup.pre_coordination.size(), n_, "pre_coordination", call);
+  }
+  if (setup.impact_particle < 0 || static_cast<std::size_t>(setup.impact_particle) >= n_) {
+    throw Error("PropagationAnalyzer: impact particle " + std::to_string(setup.impact_particle) +
+                " out of range [0, " + std::to_string(n_) + ")");
+  }
+  const double dnorm = std::hypot(setup.impact_dir_x, setup.impact_dir_y);
+  if (!(dnorm > 0) || !std::isfinite(dnorm)) {
+    throw Error("PropagationAnalyzer: impact direction must be a finite non-zero vector");
+  }
+  if (!(setup.u_impact > 0)) {
+    throw Error("PropagationAnalyzer: u_impact = " + std::to_string(setup.u_impact) +
+                ": must be positive");
+  }
+  if (!(setup.dt > 0)) throw Error("PropagationAnalyzer: dt must be positive");
+  if (!(units_.t0 > 0) || !(units_.v0 > 0) || !(units_.l0 > 0)) {
+    throw Error("PropagationAnalyzer: units t0, v0 and l0 must be positive");
+  }
+  if (!(options_.bin_width > 0)) throw Error("PropagationAnalyzer: bin_width must be positive");
+  if (options_.window_steps < 1) throw Error("PropagationAnalyzer: window_steps must be >= 1");
+
+  impact_x_ = setup.x[setup.impact_particle];
+  impact_y_ = setup.y[setup.impact_particle];
+  dir_x_ = setup.impact_dir_x / dnorm;
+  dir_y_ = setup.impact_dir_y / dnorm;
+  u_impact_ = setup.u_impact;
+  u_th_ = options_.u_threshold > 0 ? options_.u_threshold : options_.alpha * u_impact_;
+  impact_time_ = setup.impact_time;
+  radius_.assign(setup.radius.begin(), setup.radius.end());
+
+  // S1 (= the force chains): top s1_fraction of pre-impact |Tr|.
+  std::vector<double> abs_trace(n_);
+  for (std::size_t p = 0; p < n_; ++p) abs_trace[p] = std::abs(setup.pre_trace[p]);
+  s1_.resize(n_);
+  top_fraction(abs_trace, options_.s1_fraction, s1_, scratch_);
+  pre_coordination_.assign(n_, 0);
+  for (std::size_t p = 0; p < setup.pre_coordination.size(); ++p) {
+    pre_coordination_[p] = setup.pre_coordination[p];
+  }
+
+  // Pre-impact radius of gyration about the centre of mass.
+  double msum = 0, mx = 0, my = 0;
+  for (std::size_t p = 0; p < n_; ++p) {
+    msum += setup.mass[p];
+    mx += setup.mass[p] * setup.x[p];
+    my += setup.mass[p] * setup.y[p];
+  }
+  if (!(msum > 0)) throw Error("PropagationAnalyzer: total mass must be positive");
+  const double cx = mx / msum, cy = my / msum;
+  double i2 = 0;
+  for (std::size_t p = 0; p < n_; ++p) {
+    const double dx = setup.x[p] - cx, dy = setup.y[p] - cy;
+    i2 += setup.mass[p] * (dx * dx + dy * dy);
+  }
+  rg_ = std::sqrt(i2 / msum);
+  if (!(rg_ > 0)) throw Error("PropagationAnalyzer: radius of gyration is zero");
+}
+
+int PropagationAnalyzer::sector_of(double dx, double dy) const {
+  // Coordinates in the impact frame: along the impact direction and
+  // anticlockwise across it; octants by comparisons only (no trigonometry).
+  const double along = dx * dir_x_ + dy * dir_y_;
+  const double perp = cross(dir_x_, dir_y_, dx, dy);
+  if (perp >= 0 && along > 0) return perp < along ? 0 : 1;    // [0, 90)
+  if (perp > 0 && along <= 0) return perp > -along ? 2 : 3;   // [90, 180)
+  if (perp <= 0 && along < 0) return -perp < -along ? 4 : 5;  // [180, 270)
+  if (perp < 0 && along >= 0) return -perp > along ? 6 : 7;   // [270, 360)
+  return 0;                                                   // at the impact point
+}
+
+const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame) {
+  const char* call = "PropagationAnalyzer::add_frame";
+  require_length(frame.x.size(), n_, "x", call);
+  require_length(frame.y.size(), n_, "y", call);
+  require_length(frame.vx.size(), n_, "vx", call);
+  require_length(frame.vy.size(), n_, "vy", call);
+  if (!frame.stress.empty()) require_length(frame.stress.size(), 4 * n_, "stress", call);
+  if (!frames_.empty() && frame.step <= frames_.back().step) {
+    throw Error("PropagationAnalyzer::add_frame: step " + std::to_string(frame.step) +
+                " does not follow step " + std::to_string(frames_.back().step));
+  }
+
+  FrameMetrics f;
+  f.step = frame.step;
+  f.tau = (frame.time - impact_time_) / units_.t0;
+
+  // D over all particles and per sector (sums in index order).
+  double sum = 0;
+  std::array<double, 8> sector_sum{};
+  const double l_bin = options_.bin_width * units_.l0;
+  for (std::size_t p = 0; p < n_; ++p) {
+    const double u = std::hypot(frame.vx[p], frame.vy[p]) / units_.v0;
+    const double dx = frame.x[p] - impact_x_, dy = frame.y[p] - impact_y_;
+    const double dist = std::hypot(dx, dy);
+    if (u > u_th_) {
+      const int s = sector_of(dx, dy);
+      sum += dist;
+      sector_sum[s] += dist;
+      ++f.moving;
+      ++f.moving_sector[s];
+    }
+    // Chain speeds in distance bins of bin_width * l0.
+    if (s1_[p]) {
+      const auto b = static_cast<std::size_t>(dist / l_bin);
+      if (b >= f.chain_speed_count.size()) {
+        f.chain_speed_count.resize(b + 1, 0);
+        f.chain_speed_mean.resize(b + 1, 0.0);
+        f.chain_speed_max.resize(b + 1, 0.0);
+      }
+      const double rel = u / u_impact_;
+      ++f.chain_speed_count[b];
+      f.chain_speed_mean[b] += rel;
+      f.chain_speed_max[b] = std::max(f.chain_speed_max[b], rel);
+    }
+  }
+  f.D = f.moving > 0 ? sum / (rg_ * f.moving) : 0;
+  for (int s = 0; s < 8; ++s) {
+    f.D_sector[s] = f.moving_sector[s] > 0 ? sector_sum[s] / (rg_ * f.moving_sector[s]) : 0;
+  }
+  for (std::size_t b = 0; b < f.chain_speed_count.size(); ++b) {
+    if (f.chain_speed_count[b] > 0) f.chain_speed_mean[b] /= f.chain_speed_count[b];
+  }
+
+  // u_w: D one window earlier, interpolated linearly in steps between frames.
+  f.u_w = kNaN;
+  const std::int64_t back = frame.step - options_.window_steps;
+  if (!frames_.empty() && back >= frames_.front().step) {
+    std::size_t k = frames_.size() - 1;
+    while (frames_[k].step > back) --k;  // frames_[k].step <= back < next
+    double d_back = frames_[k].D;
+    if (frames_[k].step < back) {
+      const bool has_next = k + 1 < frames_.size();
+      const std::int64_t s1 = has_next ? frames_[k + 1].step : frame.step;
+      const double d1 = has_next ? frames_[k + 1].D : f.D;
+      const double w =
+          static_cast<double>(back - frames_[k].step) / static_cast<double>(s1 - frames_[k].step);
+      d_back = frames_[k].D + w * (d1 - frames_[k].D);
+    }
+    const double window = options_.window_steps * dt_ / units_.t0;
+    f.u_w = (f.D - d_back) / window;
+  }
+
+  // eta = N(S1 n S2) / N(S2), S2 = top s2_fraction of max(|s12|, |s21|).
+  f.eta = kNaN;
+  if (!frame.stress.empty()) {
+    shear_.resize(n_);
+    s2_.resize(n_);
+    for (std::size_t p = 0; p < n_; ++p) {
+      const double a = std::abs(frame.stress[4 * p + 1]), b = std::abs(frame.stress[4 * p + 2]);
+      shear_[p] = (std::isnan(a) || std::isnan(b)) ? kNaN : std::max(a, b);
+    }
+    top_fraction(shear_, options_.s2_fraction, s2_, scratch_);
+    int n2 = 0, n12 = 0;
+    for (std::size_t p = 0; p < n_; ++p) {
+      n2 += s2_[p];
+      n12 += (s2_[p] && s1_[p]) ? 1 : 0;
+    }
+    if (n2 > 0) f.eta = static_cast<double>(n12) / n2;
+  }
+
+  // Failures and scattered particles from the contact list.
+  if (frame.has_contacts) {
+    coordination_.assign(n_, 0);
+    for (std::size_t c = 0; c < frame.contacts.size(); ++c) {
+      const Contact& k = frame.contacts[c];
+      if (k.i < 0 || k.j < 0 || static_cast<std::size_t>(k.i) >= n_ ||
+          static_cast<std::size_t>(k.j) >= n_) {
+        throw Error("PropagationAnalyzer::add_frame: contact " + std::to_string(c) +
+                    ": particle index out of range");
+      }
+      ++coordination_[k.i];
+      ++coordination_[k.j];
+      if (k.flags & (kSliding | kRolling)) {
+        FailureEvent ev;
+        ev.i = k.i;
+        ev.j = k.j;
+        const double reach = radius_[k.i] - 0.5 * k.overlap;
+        ev.x = frame.x[k.i] + reach * k.nx;
+        ev.y = frame.y[k.i] + reach * k.ny;
+        ev.flags = k.flags & (kSliding | kRolling);
+        ev.chain_pair = s1_[k.i] != s1_[k.j];
+        f.sliding += (k.flags & kSliding) ? 1 : 0;
+        f.rolling += (k.flags & kRolling) ? 1 : 0;
+        f.failures_chain_pair += ev.chain_pair ? 1 : 0;
+        f.failures.push_back(ev);
+      }
+    }
+    for (std::size_t p = 0; p < n_; ++p) {
+      if (coordination_[p] != 0) continue;
+      ++f.zero_coordination;
+      if (pre_coordination_[p] > 0) f.scattered.push_back(static_cast<std::int32_t>(p));
+    }
+  } else {
+    f.sliding = f.rolling = f.failures_chain_pair = f.zero_coordination = -1;
+  }
+
+  frames_.push_back(std::move(f));
+  return frames_.back();
+}
+
+}  // namespace rubble
