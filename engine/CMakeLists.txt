@@ -1,15 +1,24 @@
 # engine/: the step library, split into small static libraries by concern so
 # that each builds and tests on its own. rubble::engine links them all.
 
-# Self-gravity: direct summation, Barnes-Hut tree, nondimensional units.
+# Self-gravity: direct summation, Barnes-Hut tree, nondimensional units, and
+# the disk-shaped test aggregates of tests and benchmarks.
 add_library(rubble_gravity STATIC
   src/gravity/gravity_direct.cpp
   src/gravity/gravity_tree.cpp
-  src/gravity/units.cpp)
+  src/gravity/units.cpp
+  src/gravity/test_aggregate.cpp)
 target_include_directories(rubble_gravity PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(rubble_gravity PRIVATE rubble_options OpenMP::OpenMP_CXX)
+
+# Benchmark yardstick only, never linked into the engine: the textbook direct
+# gravity loop built with -ffast-math, to compare gravity_direct against.
+add_library(rubble_gravity_baseline STATIC src/gravity/naive_fastmath.cpp)
+target_include_directories(rubble_gravity_baseline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(rubble_gravity_baseline PRIVATE -O3 -ffast-math
+  $<$<BOOL:${RUBBLE_NATIVE}>:-march=native>)
 
 # Core: world, broadphase, contact model, integrator.
 add_library(rubble_core STATIC

@@ -29,9 +29,27 @@ void gravity_direct(const GravityInput& in, std::span<double> ax, std::span<doub
 // Total gravitational potential energy (J), direct O(N^2), pair law above.
 double gravity_potential_energy(const GravityInput& in, int threads);
 
+// What the last GravityTree::accelerations() call did.
+struct GravityTreeStats {
+  int nodes = 0;                       // tree nodes built
+  int leaves = 0;                      // leaves (= traversal groups)
+  int depth = 0;                       // deepest leaf (root = 0)
+  std::int64_t cell_interactions = 0;  // particle-cell multipole terms
+  std::int64_t pair_interactions = 0;  // particle-particle terms (exact law)
+};
+
 // Barnes-Hut quadtree with monopole + quadrupole moments. Allocates only when
-// the particle count grows past what it has seen; deterministic build and
-// traversal (same tree for the same positions, independent of threads).
+// the particle count (or thread count) grows past what it has seen;
+// deterministic build and traversal (same tree for the same positions,
+// results bitwise independent of the thread count).
+//
+// Opening criterion, per leaf of up to leaf_size particles (a "group"): a
+// cell is used as a multipole only if the distance d from its centre of mass
+// to the group's bounding box satisfies d > l / theta + delta (l = longest
+// side of the box of the cell's centres, delta = offset of its centre of mass
+// from the box centre; Barnes 1994) and no sphere of the cell can touch a
+// sphere of the group. All other interactions, including every overlapping
+// pair, use the exact pair law above.
 class GravityTree {
  public:
   GravityTree();
@@ -39,9 +57,16 @@ class GravityTree {
   GravityTree(GravityTree&&) noexcept;
   GravityTree& operator=(GravityTree&&) noexcept;
   void reserve(int n);
-  // theta: opening angle; cells with size/distance < theta use multipoles.
+  // Particles per leaf (default 32, in [1, 1024]); throws rubble::Error.
+  void set_leaf_size(int leaf_size);
+  // Multipole expansion order: 2 = monopole + quadrupole, 3 adds the
+  // octupole, 4 (default) the hexadecapole. Throws rubble::Error otherwise.
+  void set_order(int order);
+  // theta: opening angle in (0, 1.5]; cells with size/distance < theta use
+  // multipoles. Throws rubble::Error for mismatched spans or a bad theta.
   void accelerations(const GravityInput& in, double theta, std::span<double> ax,
                      std::span<double> ay, int threads);
+  const GravityTreeStats& stats() const;
 
  private:
   struct Impl;
