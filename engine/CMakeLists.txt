@@ -36,13 +36,19 @@ target_link_libraries(rubble_core PUBLIC rubble_gravity PRIVATE rubble_options b
 
 # HDF5 records, checkpoints, XDMF sidecars.
 add_library(rubble_io STATIC
-  src/io/checkpoint.cpp)
+  src/io/h5.cpp
+  src/io/format.cpp
+  src/io/checkpoint.cpp
+  src/io/record_writer.cpp
+  src/io/record_reader.cpp
+  src/io/xdmf.cpp)
 target_include_directories(rubble_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(rubble_io PRIVATE
   RUBBLE_VERSION="${PROJECT_VERSION}" RUBBLE_GIT_REVISION="${RUBBLE_GIT_REVISION}")
-target_link_libraries(rubble_io PUBLIC rubble_core PRIVATE rubble_options HDF5::HDF5)
+# box2d: checkpoint.cpp reads World::Impl, whose broadphase holds a b2DynamicTree.
+target_link_libraries(rubble_io PUBLIC rubble_core PRIVATE rubble_options HDF5::HDF5 box2d::box2d)
 
 # Analysis: quadrons, particle stress, force chains, propagation metrics.
 add_library(rubble_analysis STATIC

@@ -4,6 +4,17 @@
 // A record is written to "<path>.partial" and renamed to <path> by close();
 // every appended frame is flushed, so a killed run leaves a .partial file
 // that opens and holds every frame flushed before the kill.
+//
+// Typical use (rubble run -o DIR):
+//   rubble::RecordWriter rec(dir + "/record.h5", meta, world, fields, force);
+//   rec.append_frame(world);                  // at the output cadence
+//   rec.write_checkpoint(world);              // at the checkpoint cadence
+//   rec.close();                              // renames record.h5.partial
+//   rubble::write_xdmf(dir + "/record.h5", dir + "/record.xmf");
+// and to continue (rubble run --resume DIR/record.h5):
+//   rubble::RecordWriter rec = rubble::RecordWriter::resume(path);
+//   rubble::World world = rec.checkpoint_world(threads);
+//   ... step and append as before; rec.close();
 #pragma once
 
 #include <cstdint>
@@ -21,13 +32,15 @@ namespace rubble {
 // What a record's root holds besides the frames.
 struct RecordMeta {
   std::string scenario_name;
-  std::string scenario_text;    // the scenario file's full text
+  std::string scenario_text;  // the scenario file's full text
   std::string scenario_path;
   std::uint64_t seed = 0;
-  WorldDef world{};             // dt, material, effects, threads, G
-  Units units{};                // nondimensional units (pre-impact)
+  // dt, material, effects, threads, G. Left default (dt == 0), the writer
+  // stores the world's own definition.
+  WorldDef world{};
+  Units units{};  // nondimensional units (pre-impact)
   // Free-form extra attributes (string key -> string value), e.g. the
-  // impact description; stored as root attributes "extra/<key>".
+  // impact description; stored as root attributes "extra.<key>".
   std::map<std::string, std::string> extra;
 };
 
@@ -41,12 +54,12 @@ struct FrameFields {
 // One frame as read back.
 struct RecordFrame {
   std::int64_t step = 0;
-  double time = 0;                           // s
+  double time = 0;                                 // s
   std::vector<double> x, y, vx, vy, angle, omega;  // (N)
-  std::vector<double> fx, fy, torque;        // (N) total force / torque
-  std::vector<Contact> contacts;             // empty unless recorded
-  std::vector<double> stress;                // (N x 4) sxx, sxy, syx, syy (SI, N/m), or empty
-  std::vector<std::int32_t> coordination;    // (N) or empty
+  std::vector<double> fx, fy, torque;              // (N) total force / torque
+  std::vector<Contact> contacts;                   // empty unless recorded
+  std::vector<double> stress;                      // (N x 4) sxx, sxy, syx, syy (SI, N/m), or empty
+  std::vector<std::int32_t> coordination;          // (N) or empty
 };
 
 // Static (per-particle, time-independent) data.
@@ -57,16 +70,30 @@ struct RecordStatic {
 
 class RecordWriter {
  public:
-  // Creates <path>.partial. Throws rubble::Error if <path> exists and
-  // !overwrite, or if the folder is not writable.
+  // Creates <path>.partial for a world of world.size() particles (fixed for
+  // the record). Throws rubble::Error, touching no existing file, if <path>
+  // or <path>.partial exists and !overwrite, or if the folder is missing or
+  // not writable.
   RecordWriter(const std::string& path, const RecordMeta& meta, const World& world,
                FrameFields fields, bool overwrite);
   ~RecordWriter();  // a writer destroyed without close() leaves the .partial file
+  RecordWriter(RecordWriter&&) noexcept;
+  RecordWriter& operator=(RecordWriter&&) noexcept;
   RecordWriter(const RecordWriter&) = delete;
   RecordWriter& operator=(const RecordWriter&) = delete;
 
+  // Continues a record from its /checkpoint: opens <path>.partial (left by
+  // an interrupted run) or else the finished <path> (moved back to
+  // <path>.partial until close()), drops the frames written after the
+  // checkpoint and appends after them. Throws if there is no checkpoint.
+  static RecordWriter resume(const std::string& path);
+  // The world stored in this record's /checkpoint (threads > 0 overrides
+  // the stored thread count).
+  World checkpoint_world(int threads) const;
+
   // Appends the world's current state as a frame and flushes. stress: (N x 4)
-  // when fields.stress, coordination: (N) when fields.coordination.
+  // when fields.stress, coordination: (N) when fields.coordination (both
+  // required then, ignored otherwise). Throws if world.size() changed.
   void append_frame(const World& world, const std::vector<double>* stress = nullptr,
                     const std::vector<std::int32_t>* coordination = nullptr);
   // Stores a checkpoint of the world inside the record (group /checkpoint,
@@ -75,9 +102,12 @@ class RecordWriter {
   // Flushes, closes and renames <path>.partial to <path>.
   void close();
   int frames_written() const;
+  const std::string& path() const;  // the final path (without .partial)
+
+  struct Impl;
 
  private:
-  struct Impl;
+  explicit RecordWriter(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
 
@@ -88,27 +118,36 @@ class RecordReader {
   explicit RecordReader(const std::string& path);
   ~RecordReader();
   RecordReader(RecordReader&&) noexcept;
+  RecordReader& operator=(RecordReader&&) noexcept;
 
   const RecordMeta& meta() const;
   const RecordStatic& statics() const;
   int frame_count() const;
   FrameFields fields() const;
-  RecordFrame frame(int k) const;   // throws for k out of range
+  RecordFrame frame(int k) const;  // throws for k out of range
   bool has_checkpoint() const;
-  // Loads the stored checkpoint into a new world built from meta().world
-  // (threads overridable). Throws if there is none.
+  // Loads the stored checkpoint into a new world built from the definition
+  // stored with it (threads > 0 overrides the thread count). Throws if there
+  // is none.
   World load_checkpoint(int threads) const;
+  const std::string& path() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-// Standalone checkpoint files (the same /checkpoint group, alone).
-void save_checkpoint(const World& world, const std::string& path);
+// Standalone checkpoint files (the same /checkpoint group, alone), written
+// under a temporary name and renamed into place. save refuses to replace an
+// existing file unless overwrite. load also accepts a record (its
+// /checkpoint); threads > 0 overrides the stored thread count.
+void save_checkpoint(const World& world, const std::string& path, bool overwrite = false);
 World load_checkpoint(const std::string& path, int threads);
 
-// Writes the XDMF sidecar for a record so ParaView opens its frames.
+// Writes the XDMF sidecar for a record so ParaView opens its frames: a
+// temporal collection of Polyvertex grids whose geometry and attributes are
+// hyperslabs of the record's datasets (referenced relative to the .xmf's
+// folder). Replaces xmf_path atomically.
 void write_xdmf(const std::string& record_path, const std::string& xmf_path);
 
 }  // namespace rubble

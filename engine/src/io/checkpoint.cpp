@@ -1,1 +1,232 @@
-// Placeholder translation unit; the module lands in its own change.
+// checkpoint.cpp — the /checkpoint group and standalone checkpoint files.
+//
+// A checkpoint holds exactly what World::step() reads: the definition, the
+// particle arrays (including the derived mass/inertia and their inverses, so
+// a reload never recomputes them), the last forces, the gravity cache (kept
+// between refreshes when gravity_every > 1), the contact list with its spring
+// history, step_count, time and forces_valid. Loading rebuilds the world
+// through its public constructor and add_particle(), then overwrites the
+// private arrays bit for bit. The broadphase is not stored: its pair list is
+// a deterministic function of positions and radii and is rebuilt on the first
+// step, and candidate pairs are only a superset filter for the narrow phase.
+#include <cstdio>
+#include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "io/checkpoint_io.hpp"
+#include "io/format.hpp"
+#include "rubble/error.hpp"
+#include "rubble/record.hpp"
+#include "world_impl.hpp"
+
+namespace rubble::io {
+
+namespace {
+
+// The per-particle arrays of a checkpoint, name and unit, in file order.
+struct ArrayRef {
+  const char* name;
+  const char* unit;
+  std::vector<double> World::Impl::*member;
+};
+
+constexpr ArrayRef kArrays[] = {
+    {"x", "m", &World::Impl::x},
+    {"y", "m", &World::Impl::y},
+    {"vx", "m/s", &World::Impl::vx},
+    {"vy", "m/s", &World::Impl::vy},
+    {"angle", "rad", &World::Impl::angle},
+    {"omega", "rad/s", &World::Impl::omega},
+    {"radius", "m", &World::Impl::radius},
+    {"mass", "kg", &World::Impl::mass},
+    {"inv_mass", "1/kg", &World::Impl::inv_mass},
+    {"inertia", "kg m^2", &World::Impl::inertia},
+    {"inv_inertia", "1/(kg m^2)", &World::Impl::inv_inertia},
+    {"fx", "N", &World::Impl::fx},
+    {"fy", "N", &World::Impl::fy},
+    {"torque", "N m", &World::Impl::torque},
+    {"gax", "m/s^2", &World::Impl::gax},
+    {"gay", "m/s^2", &World::Impl::gay},
+};
+
+// Counters, by attribute name.
+struct CounterRef {
+  const char* name;
+  std::int64_t Counters::*member;
+};
+
+constexpr CounterRef kCounters[] = {
+    {"counters.steps", &Counters::steps},
+    {"counters.gravity_evaluations", &Counters::gravity_evaluations},
+    {"counters.contact_evaluations", &Counters::contact_evaluations},
+    {"counters.proxy_moves", &Counters::proxy_moves},
+    {"counters.sliding_events", &Counters::sliding_events},
+    {"counters.rolling_events", &Counters::rolling_events},
+};
+
+void write_unit(hid_t loc, const std::string& dset_name, const char* unit, const h5::Where& w) {
+  h5::Id d(h5::check(H5Dopen2(loc, dset_name.c_str(), H5P_DEFAULT), w, "open " + dset_name));
+  h5::write_attr(d, "unit", std::string(unit), w);
+}
+
+// Contacts must reference particles in range and be sorted by (i, j): the
+// merge-join in the contact kernel relies on it, and a damaged file must not
+// be able to index out of bounds.
+void check_contacts(std::span<const Contact> c, int n, const std::string& name,
+                    const h5::Where& w) {
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c[k].i < 0 || c[k].j <= c[k].i || c[k].j >= n) {
+      h5::fail(w, name + " row " + std::to_string(k) + ": pair (" + std::to_string(c[k].i) + ", " +
+                      std::to_string(c[k].j) + ") is not 0 <= i < j < n = " + std::to_string(n));
+    }
+    if (k > 0 && (c[k - 1].i > c[k].i || (c[k - 1].i == c[k].i && c[k - 1].j >= c[k].j))) {
+      h5::fail(w, name + " row " + std::to_string(k) + ": contacts are not sorted by (i, j)");
+    }
+  }
+}
+
+}  // namespace
+
+void write_checkpoint_group(hid_t file, const std::string& name, const World& world,
+                            std::int64_t frame_count, const h5::Where& w) {
+  const World::Impl& s = world.impl();
+  h5::Id g = h5::create_group(file, name, w);
+
+  // The definition as the world runs now (effects, material and dt may have
+  // changed since creation). A margin resolved on the first step is stored
+  // resolved, so a reload does not depend on when particles were added.
+  WorldDef def = s.def;
+  if (def.broadphase_margin <= 0 && s.broadphase.margin() > 0) {
+    def.broadphase_margin = s.broadphase.margin();
+  }
+  write_world_def(g, def, w);
+  h5::write_attr(g, "n", std::int64_t{s.n}, w);
+  h5::write_attr(g, "step_count", s.step_count, w);
+  h5::write_attr(g, "time", s.time, w);
+  h5::write_attr_bool(g, "forces_valid", s.forces_valid, w);
+  h5::write_attr(g, "frame_count", frame_count, w);
+  h5::write_attr(g, "state_hash", world.state_hash(), w);
+  for (const CounterRef& c : kCounters) h5::write_attr(g, c.name, s.counters.*c.member, w);
+
+  const auto n = static_cast<std::size_t>(s.n);
+  for (const ArrayRef& a : kArrays) {
+    const std::string path = name + "/" + a.name;
+    h5::write_array<double>(file, path, std::span<const double>((s.*a.member).data(), n), w);
+    write_unit(file, path, a.unit, w);
+  }
+  h5::write_contacts(file, name + "/contacts", s.contacts, w);
+}
+
+World read_checkpoint_group(hid_t file, const std::string& name, int threads, const h5::Where& w) {
+  h5::Id g = h5::open_group(file, name, w, kCheckpointHint);
+  WorldDef def = read_world_def(g, name, w);
+  if (threads > 0) def.threads = threads;
+  const std::int64_t n = h5::read_attr_int(g, name, "n", w);
+  if (n < 0 || n > def.capacity) {
+    h5::fail(w, name + ": n = " + std::to_string(n) + " does not fit capacity " +
+                    std::to_string(def.capacity));
+  }
+
+  // Read everything before building the world, so a damaged file fails
+  // with the file's name rather than half-way through.
+  std::vector<std::vector<double>> arrays;
+  for (const ArrayRef& a : kArrays) {
+    arrays.push_back(h5::read_array<double>(file, name + "/" + a.name, n, w, kCheckpointHint));
+  }
+  std::vector<Contact> contacts = h5::read_contacts(file, name + "/contacts", w, kCheckpointHint);
+  check_contacts(contacts, static_cast<int>(n), name + "/contacts", w);
+
+  World world = [&] {
+    try {
+      return World(def);
+    } catch (const Error& e) {
+      h5::fail(w, name + ": stored world definition rejected: " + e.what());
+    }
+  }();
+
+  // add_particle() sizes the world and validates each particle; the arrays
+  // are then overwritten with the stored bits.
+  auto at = [&](int k, std::size_t i) { return arrays[static_cast<std::size_t>(k)][i]; };
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
+    try {
+      world.add_particle({.x = at(0, i),
+                          .y = at(1, i),
+                          .radius = at(6, i),
+                          .vx = at(2, i),
+                          .vy = at(3, i),
+                          .angle = at(4, i),
+                          .omega = at(5, i)});
+    } catch (const Error& e) {
+      h5::fail(w, name + ": particle " + std::to_string(i) + ": " + e.what());
+    }
+  }
+  World::Impl& s = world.impl();
+  for (std::size_t k = 0; k < std::size(kArrays); ++k) {
+    std::copy(arrays[k].begin(), arrays[k].end(), (s.*kArrays[k].member).begin());
+  }
+  s.contacts.assign(contacts.begin(), contacts.end());
+  s.step_count = h5::read_attr_int(g, name, "step_count", w);
+  s.time = h5::read_attr_double(g, name, "time", w);
+  for (const CounterRef& c : kCounters)
+    s.counters.*c.member = h5::read_attr_int(g, name, c.name, w);
+  // Set last: add_particle() cleared it.
+  s.forces_valid = h5::read_attr_bool(g, name, "forces_valid", w);
+  s.broadphase.clear();
+
+  // The stored hash proves the reload is bit-exact (and catches a reader
+  // that forgot a field the engine hashes).
+  if (h5::has_attr(g, "state_hash")) {
+    const std::uint64_t stored = h5::read_attr_uint(g, name, "state_hash", w);
+    if (stored != world.state_hash()) {
+      h5::fail(w, name + ": state hash of the reloaded world differs from the stored one " +
+                      "(damaged checkpoint, or written by an incompatible engine)");
+    }
+  }
+  return world;
+}
+
+std::int64_t checkpoint_frame_count(hid_t file, const std::string& name, const h5::Where& w) {
+  h5::Id g = h5::open_group(file, name, w, kCheckpointHint);
+  return h5::read_attr_int(g, name, "frame_count", w);
+}
+
+}  // namespace rubble::io
+
+namespace rubble {
+
+void save_checkpoint(const World& world, const std::string& path, bool overwrite) {
+  const h5::Where w = io::where(path);
+  std::error_code ec;
+  if (!overwrite && std::filesystem::exists(path, ec)) {
+    h5::fail(w, "already exists; refusing to overwrite it (pass overwrite / --force)");
+  }
+  // Written whole under a temporary name, then renamed over the target: a
+  // crash leaves either the old checkpoint or the new one, never half.
+  const std::string partial = path + ".partial";
+  try {
+    h5::Id file = h5::create_file(partial, w);
+    io::write_provenance(file, io::kCheckpointFormat, w);
+    io::write_checkpoint_group(file, "/checkpoint", world, -1, w);
+    h5::check_status(H5Fflush(file, H5F_SCOPE_LOCAL), w, "flush");
+  } catch (...) {
+    std::filesystem::remove(partial, ec);
+    throw;
+  }
+  std::filesystem::rename(partial, path, ec);
+  if (ec) h5::fail(w, "cannot rename " + partial + " into place: " + ec.message());
+}
+
+World load_checkpoint(const std::string& path, int threads) {
+  const h5::Where w = io::where(path);
+  h5::Id file = h5::open_file(path, false, w);
+  // A record holds a checkpoint too; accept either kind of file.
+  const std::string format =
+      h5::has_attr(file, "format") ? h5::read_attr_string(file, "/", "format", w) : "";
+  io::check_provenance(file,
+                       format == io::kRecordFormat ? io::kRecordFormat : io::kCheckpointFormat, w);
+  return io::read_checkpoint_group(file, "/checkpoint", threads, w);
+}
+
+}  // namespace rubble

@@ -1,0 +1,237 @@
+// record_reader.cpp — rubble::RecordReader: reads records (finished or left
+// as .partial by a killed run) with errors that name the file and the
+// missing piece (layout: docs/hdf5-schema.md).
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "io/checkpoint_io.hpp"
+#include "io/format.hpp"
+#include "io/record_layout.hpp"
+#include "rubble/error.hpp"
+#include "rubble/record.hpp"
+
+namespace rubble {
+
+using io::kFrameArrays;
+
+struct RecordReader::Impl {
+  std::string path;
+  h5::Where w;
+  h5::Id file;
+  RecordMeta meta;
+  RecordStatic statics;
+  FrameFields fields;
+  int n = 0;
+  int frames = 0;
+  bool checkpoint = false;
+
+  // Open frame datasets, kept for reading frame after frame.
+  h5::Id time, step;
+  h5::Id arrays[std::size(kFrameArrays)];
+  h5::Id stress, coordination, contacts;
+  h5::Id contact_mtype;
+  std::vector<std::int64_t> contact_offset, contact_count;  // (frames)
+};
+
+namespace {
+
+// Checks that every dataset a record must have is there before reading any
+// of them, so a foreign or damaged file is reported by its first missing
+// dataset.
+void check_layout(hid_t file, FrameFields fields, bool fields_known, const h5::Where& w) {
+  std::vector<std::string> required = {"/static/radius",   "/static/mass", "/static/inertia",
+                                       "/static/material", "/frames/time", "/frames/step"};
+  for (const io::FrameArray& a : kFrameArrays) required.emplace_back(a.path);
+  if (fields_known && fields.stress) required.emplace_back("/frames/stress");
+  if (fields_known && fields.coordination) required.emplace_back("/frames/coordination");
+  if (fields_known && fields.contacts) {
+    required.insert(required.end(),
+                    {"/frames/contacts", "/frames/contact_offset", "/frames/contact_count"});
+  }
+  for (const std::string& name : required) {
+    if (!h5::exists(file, name))
+      h5::fail(w, "missing dataset " + name + " (" + io::kRecordHint + ")");
+  }
+}
+
+// Rows of an (F, ...) frame dataset, checking its per-frame shape.
+hsize_t frame_rows(hid_t dset, const std::string& name, std::vector<hsize_t> row,
+                   const h5::Where& w) {
+  const std::vector<hsize_t> dims = h5::shape(dset);
+  if (dims.size() != row.size() + 1 || !std::equal(row.begin(), row.end(), dims.begin() + 1)) {
+    std::string want = "(F";
+    for (hsize_t r : row) want += ", " + std::to_string(r);
+    h5::fail(w, name + " does not have the shape " + want + ")");
+  }
+  return dims[0];
+}
+
+}  // namespace
+
+RecordReader::RecordReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  Impl& r = *impl_;
+  r.path = path;
+  r.w = io::where(path);
+  const h5::Where& w = r.w;
+  r.file = h5::open_file(path, false, w);
+  const hid_t f = r.file;
+
+  // A file of another kind is named as such; a file without our format
+  // attribute is reported by the first record dataset it lacks.
+  const bool ours = h5::has_attr(f, "format");
+  if (ours) io::check_provenance(f, io::kRecordFormat, w);
+  check_layout(f, {}, false, w);
+  if (!ours) io::check_provenance(f, io::kRecordFormat, w);
+
+  // Root metadata.
+  RecordMeta& m = r.meta;
+  m.scenario_name = h5::read_attr_string(f, "/", "scenario_name", w);
+  m.scenario_path = h5::read_attr_string(f, "/", "scenario_path", w);
+  m.scenario_text = h5::read_attr_string(f, "/", "scenario_text", w);
+  m.seed = h5::read_attr_uint(f, "/", "seed", w);
+  m.world = io::read_world_def(f, "/", w);
+  Units& u = m.units;
+  u.l0 = h5::read_attr_double(f, "/", "units.l0", w);
+  u.g_bar = h5::read_attr_double(f, "/", "units.g_bar", w);
+  u.t0 = h5::read_attr_double(f, "/", "units.t0", w);
+  u.v0 = h5::read_attr_double(f, "/", "units.v0", w);
+  u.sigma0 = h5::read_attr_double(f, "/", "units.sigma0", w);
+  u.m_bar = h5::read_attr_double(f, "/", "units.m_bar", w);
+  const std::string prefix = io::kExtraPrefix;
+  for (const std::string& name : h5::attr_names(f, w)) {
+    if (name.rfind(prefix, 0) == 0) {
+      m.extra[name.substr(prefix.size())] = h5::read_attr_string(f, "/", name, w);
+    }
+  }
+  r.fields.contacts = h5::read_attr_bool(f, "/", "fields.contacts", w);
+  r.fields.stress = h5::read_attr_bool(f, "/", "fields.stress", w);
+  r.fields.coordination = h5::read_attr_bool(f, "/", "fields.coordination", w);
+  check_layout(f, r.fields, true, w);
+
+  const std::int64_t n = h5::read_attr_int(f, "/", "n_particles", w);
+  if (n < 0 || n > 2147483647LL) h5::fail(w, "n_particles = " + std::to_string(n) + " is invalid");
+  r.n = static_cast<int>(n);
+
+  // Static data.
+  r.statics.radius = h5::read_array<double>(f, "/static/radius", n, w, io::kRecordHint);
+  r.statics.mass = h5::read_array<double>(f, "/static/mass", n, w, io::kRecordHint);
+  r.statics.inertia = h5::read_array<double>(f, "/static/inertia", n, w, io::kRecordHint);
+  r.statics.material = h5::read_array<std::int32_t>(f, "/static/material", n, w, io::kRecordHint);
+
+  // Frames: a killed writer may have extended some datasets for a frame it
+  // never finished, so the frame count is the shortest extent.
+  const auto un = static_cast<hsize_t>(n);
+  r.time = h5::open_dataset(f, "/frames/time", w, io::kRecordHint);
+  r.step = h5::open_dataset(f, "/frames/step", w, io::kRecordHint);
+  hsize_t frames = std::min(frame_rows(r.time, "/frames/time", {}, w),
+                            frame_rows(r.step, "/frames/step", {}, w));
+  for (std::size_t k = 0; k < std::size(kFrameArrays); ++k) {
+    r.arrays[k] = h5::open_dataset(f, kFrameArrays[k].path, w, io::kRecordHint);
+    frames = std::min(frames, frame_rows(r.arrays[k], kFrameArrays[k].path, {un}, w));
+  }
+  if (r.fields.stress) {
+    r.stress = h5::open_dataset(f, "/frames/stress", w, io::kRecordHint);
+    frames = std::min(frames, frame_rows(r.stress, "/frames/stress", {un, 4}, w));
+  }
+  if (r.fields.coordination) {
+    r.coordination = h5::open_dataset(f, "/frames/coordination", w, io::kRecordHint);
+    frames = std::min(frames, frame_rows(r.coordination, "/frames/coordination", {un}, w));
+  }
+  if (r.fields.contacts) {
+    r.contacts = h5::open_dataset(f, "/frames/contacts", w, io::kRecordHint);
+    h5::check_contact_type(r.contacts, "/frames/contacts", w);
+    r.contact_mtype = h5::contact_memory_type();
+    const hsize_t table = frame_rows(r.contacts, "/frames/contacts", {}, w);
+    r.contact_offset =
+        h5::read_array<std::int64_t>(f, "/frames/contact_offset", -1, w, io::kRecordHint);
+    r.contact_count =
+        h5::read_array<std::int64_t>(f, "/frames/contact_count", -1, w, io::kRecordHint);
+    frames = std::min({frames, static_cast<hsize_t>(r.contact_offset.size()),
+                       static_cast<hsize_t>(r.contact_count.size())});
+    // Drop trailing frames whose contacts did not all reach the table.
+    while (frames > 0) {
+      const std::int64_t o = r.contact_offset[frames - 1], c = r.contact_count[frames - 1];
+      if (o >= 0 && c >= 0 && static_cast<hsize_t>(o + c) <= table) break;
+      --frames;
+    }
+    r.contact_offset.resize(frames);
+    r.contact_count.resize(frames);
+  }
+  // The writer's committed count bounds what a killed run left consistent.
+  if (h5::has_attr(f, io::kFramesFlushed)) {
+    const std::int64_t committed = h5::read_attr_int(f, "/", io::kFramesFlushed, w);
+    if (committed >= 0) frames = std::min(frames, static_cast<hsize_t>(committed));
+  }
+  r.frames = static_cast<int>(frames);
+  r.checkpoint = h5::exists(f, "/checkpoint");
+}
+
+RecordReader::~RecordReader() = default;
+RecordReader::RecordReader(RecordReader&&) noexcept = default;
+RecordReader& RecordReader::operator=(RecordReader&&) noexcept = default;
+
+const RecordMeta& RecordReader::meta() const {
+  return impl_->meta;
+}
+const RecordStatic& RecordReader::statics() const {
+  return impl_->statics;
+}
+int RecordReader::frame_count() const {
+  return impl_->frames;
+}
+FrameFields RecordReader::fields() const {
+  return impl_->fields;
+}
+bool RecordReader::has_checkpoint() const {
+  return impl_->checkpoint;
+}
+const std::string& RecordReader::path() const {
+  return impl_->path;
+}
+
+RecordFrame RecordReader::frame(int k) const {
+  const Impl& r = *impl_;
+  const h5::Where& w = r.w;
+  if (k < 0 || k >= r.frames) {
+    h5::fail(w, "frame " + std::to_string(k) + " out of range (the record holds " +
+                    std::to_string(r.frames) + " frames)");
+  }
+  const auto row = static_cast<hsize_t>(k);
+  const auto n = static_cast<std::size_t>(r.n);
+  RecordFrame out;
+  h5::read_rows(r.time, H5T_NATIVE_DOUBLE, row, 1, &out.time, "/frames/time", w);
+  h5::read_rows(r.step, H5T_NATIVE_INT64, row, 1, &out.step, "/frames/step", w);
+  for (std::size_t a = 0; a < std::size(kFrameArrays); ++a) {
+    std::vector<double>& v = out.*kFrameArrays[a].frame;
+    v.resize(n);
+    h5::read_rows(r.arrays[a], H5T_NATIVE_DOUBLE, row, 1, v.data(), kFrameArrays[a].path, w);
+  }
+  if (r.fields.stress) {
+    out.stress.resize(4 * n);
+    h5::read_rows(r.stress, H5T_NATIVE_DOUBLE, row, 1, out.stress.data(), "/frames/stress", w);
+  }
+  if (r.fields.coordination) {
+    out.coordination.resize(n);
+    h5::read_rows(r.coordination, H5T_NATIVE_INT32, row, 1, out.coordination.data(),
+                  "/frames/coordination", w);
+  }
+  if (r.fields.contacts) {
+    const auto offset = static_cast<hsize_t>(r.contact_offset[row]);
+    const auto count = static_cast<hsize_t>(r.contact_count[row]);
+    out.contacts.resize(count);
+    h5::read_rows(r.contacts, r.contact_mtype, offset, count, out.contacts.data(),
+                  "/frames/contacts", w);
+  }
+  return out;
+}
+
+World RecordReader::load_checkpoint(int threads) const {
+  const Impl& r = *impl_;
+  if (!r.checkpoint) {
+    h5::fail(r.w, "has no /checkpoint (the run wrote none; set a checkpoint cadence)");
+  }
+  return io::read_checkpoint_group(r.file, "/checkpoint", threads, r.w);
+}
+
+}  // namespace rubble

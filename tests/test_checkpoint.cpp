@@ -1,0 +1,226 @@
+// test_checkpoint.cpp — checkpoints continue a run bit for bit: save ->
+// load -> step N equals stepping N uninterrupted (World::state_hash), for a
+// standalone file, for a record's /checkpoint and for a resumed record.
+#include <hdf5.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "test_record_util.hpp"
+
+namespace rubble {
+namespace {
+
+namespace fs = std::filesystem;
+using test::error_of;
+
+constexpr int kSide = 7;  // 49 spheres, ~80 contacts
+
+TEST(Checkpoint, SaveLoadStepEqualsUninterrupted) {
+  const std::string path = test::temp_dir("ckpt") + "/state.h5";
+  World reference = test::make_cluster(kSide);
+  reference.step(250);
+
+  World first = test::make_cluster(kSide);
+  // An odd step count: the gravity cache (refreshed every 2 steps) is then
+  // one step old, so a reload that recomputed it would diverge.
+  first.step(101);
+  ASSERT_FALSE(first.contacts().empty());
+  save_checkpoint(first, path);
+  World second = load_checkpoint(path, 0);
+  EXPECT_EQ(second.state_hash(), first.state_hash());
+  EXPECT_EQ(second.step_count(), 101);
+  EXPECT_EQ(second.time(), first.time());
+  EXPECT_EQ(second.counters().steps, first.counters().steps);
+  EXPECT_EQ(second.counters().sliding_events, first.counters().sliding_events);
+
+  second.step(149);
+  EXPECT_EQ(second.state_hash(), reference.state_hash())
+      << "resumed run diverged; reference hash " << std::hex << reference.state_hash();
+  // The sliding/rolling springs carried over (contact history was restored).
+  ASSERT_EQ(second.contacts().size(), reference.contacts().size());
+  for (std::size_t k = 0; k < second.contacts().size(); ++k) {
+    test::expect_same_contact(second.contacts()[k], reference.contacts()[k]);
+  }
+}
+
+TEST(Checkpoint, ThreadCountDoesNotChangeTheContinuation) {
+  const std::string path = test::temp_dir("thr") + "/state.h5";
+  World a = test::make_cluster(kSide, 1);
+  a.step(60);
+  save_checkpoint(a, path);
+  World b = load_checkpoint(path, 2);
+  EXPECT_EQ(b.def().threads, 2);
+  a.step(40);
+  b.step(40);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+}
+
+TEST(Checkpoint, KeepsTheCurrentDefinitionAfterChanges) {
+  // Formation -> impact: effects, material and dt change mid-run.
+  const std::string path = test::temp_dir("def") + "/state.h5";
+  World a = test::make_cluster(kSide);
+  a.step(20);
+  Effects e = a.def().effects;
+  e.viscous_damping = 0.5;
+  e.rolling = false;
+  a.set_effects(e);
+  a.set_dt(1e-3);
+  a.set_velocity(3, 0.05, 0.0);
+  a.step(5);
+  save_checkpoint(a, path);
+  World b = load_checkpoint(path, 0);
+  EXPECT_EQ(b.def().effects.viscous_damping, 0.5);
+  EXPECT_FALSE(b.def().effects.rolling);
+  EXPECT_EQ(b.dt(), 1e-3);
+  // The broadphase margin resolved on the first step is stored resolved.
+  EXPECT_GT(b.def().broadphase_margin, 0.0);
+  a.step(30);
+  b.step(30);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+}
+
+TEST(Checkpoint, AWorldThatNeverSteppedReloads) {
+  const std::string path = test::temp_dir("fresh") + "/state.h5";
+  World a = test::make_cluster(3);
+  save_checkpoint(a, path);
+  World b = load_checkpoint(path, 0);
+  a.step(10);
+  b.step(10);
+  EXPECT_EQ(a.state_hash(), b.state_hash());
+}
+
+TEST(Checkpoint, SaveRefusesToOverwriteUnlessAsked) {
+  const std::string path = test::temp_dir("ow") + "/state.h5";
+  test::write_bytes(path, "keep me");
+  World a = test::make_cluster(3);
+  const std::string msg = error_of([&] { save_checkpoint(a, path); });
+  EXPECT_NE(msg.find("refusing to overwrite"), std::string::npos) << msg;
+  EXPECT_EQ(test::read_bytes(path), "keep me");
+  save_checkpoint(a, path, true);
+  EXPECT_EQ(load_checkpoint(path, 0).state_hash(), a.state_hash());
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+TEST(Checkpoint, DamagedCheckpointsFailWithTheFileName) {
+  const std::string dir = test::temp_dir("dmg");
+  const std::string path = dir + "/state.h5";
+  World a = test::make_cluster(kSide);
+  a.step(10);
+  save_checkpoint(a, path);
+
+  // A missing dataset is named.
+  const std::string copy = dir + "/copy.h5";
+  fs::copy_file(path, copy);
+  hid_t f = H5Fopen(copy.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(H5Ldelete(f, "/checkpoint/contacts", H5P_DEFAULT), 0);
+  H5Fclose(f);
+  EXPECT_EQ(
+      error_of([&] { load_checkpoint(copy, 0); }),
+      copy + ": missing dataset /checkpoint/contacts (truncated or not a rubble checkpoint?)");
+
+  // One flipped value is caught by the stored state hash.
+  f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, "/checkpoint/vx", H5P_DEFAULT);
+  std::vector<double> vx(static_cast<std::size_t>(a.size()));
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vx.data());
+  vx[5] = std::nextafter(vx[5], 1.0);
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, vx.data());
+  H5Dclose(d);
+  H5Fclose(f);
+  const std::string msg = error_of([&] { load_checkpoint(path, 0); });
+  EXPECT_NE(msg.find(path + ": /checkpoint: state hash of the reloaded world differs"),
+            std::string::npos)
+      << msg;
+
+  // A record without a checkpoint says so.
+  const std::string rec_path = dir + "/record.h5";
+  RecordWriter rec(rec_path, {}, a, {}, false);
+  rec.append_frame(a);
+  rec.close();
+  EXPECT_NE(error_of([&] { RecordReader(rec_path).load_checkpoint(0); }).find("has no /checkpoint"),
+            std::string::npos);
+}
+
+// Runs the cluster for `steps`, a frame every 10 steps, a checkpoint every
+// 40, optionally stopping (without close, as a killed run) after
+// `stop_after` steps. Returns the final world.
+World run_recorded(const std::string& path, int steps, int stop_after = -1) {
+  World world = test::make_cluster(kSide);
+  RecordWriter rec(path, {}, world, {.contacts = true}, false);
+  for (int s = 0; s <= steps; ++s) {
+    if (s > 0) world.step();
+    if (s % 10 == 0) rec.append_frame(world);
+    if (s % 40 == 0 && s > 0) rec.write_checkpoint(world);
+    if (s == stop_after) return world;  // rec is destroyed without close()
+  }
+  rec.close();
+  return world;
+}
+
+TEST(Checkpoint, ARecordResumedFromItsCheckpointMatchesTheUninterruptedRun) {
+  const std::string dir = test::temp_dir("resume");
+  const std::string full = dir + "/full.h5";
+  const std::string cut = dir + "/cut.h5";
+  const World reference = run_recorded(full, 200);
+
+  // Interrupted at step 95: frames up to step 90 were written, the last
+  // checkpoint is at step 80 (after its frame, frame count 9).
+  run_recorded(cut, 200, 95);
+  ASSERT_TRUE(fs::exists(cut + ".partial"));
+  {
+    RecordReader partial(cut + ".partial");
+    EXPECT_EQ(partial.frame_count(), 10);
+    EXPECT_TRUE(partial.has_checkpoint());
+    EXPECT_EQ(partial.load_checkpoint(0).step_count(), 80);
+  }
+
+  RecordWriter rec = RecordWriter::resume(cut);
+  World world = rec.checkpoint_world(0);
+  ASSERT_EQ(world.step_count(), 80);
+  EXPECT_EQ(rec.frames_written(), 9);  // the frame at step 90 is dropped
+  for (int s = 81; s <= 200; ++s) {
+    world.step();
+    if (s % 10 == 0) rec.append_frame(world);
+    if (s % 40 == 0) rec.write_checkpoint(world);
+  }
+  rec.close();
+  EXPECT_EQ(world.state_hash(), reference.state_hash());
+
+  // The resumed record holds exactly the uninterrupted run's frames.
+  RecordReader a(full), b(cut);
+  ASSERT_EQ(a.frame_count(), 21);
+  ASSERT_EQ(b.frame_count(), a.frame_count());
+  for (int f = 0; f < a.frame_count(); ++f) {
+    SCOPED_TRACE("frame " + std::to_string(f));
+    const RecordFrame fa = a.frame(f), fb = b.frame(f);
+    EXPECT_EQ(fa.step, fb.step);
+    EXPECT_EQ(fa.x, fb.x);
+    EXPECT_EQ(fa.vx, fb.vx);
+    EXPECT_EQ(fa.omega, fb.omega);
+    EXPECT_EQ(fa.torque, fb.torque);
+    ASSERT_EQ(fa.contacts.size(), fb.contacts.size());
+    for (std::size_t k = 0; k < fa.contacts.size(); ++k) {
+      test::expect_same_contact(fa.contacts[k], fb.contacts[k]);
+    }
+  }
+  EXPECT_EQ(b.load_checkpoint(0).state_hash(), a.load_checkpoint(0).state_hash());
+}
+
+TEST(Checkpoint, AFinishedRecordCanBeResumedAndExtended) {
+  const std::string path = test::temp_dir("extend") + "/record.h5";
+  run_recorded(path, 80);
+  RecordWriter rec = RecordWriter::resume(path);
+  EXPECT_FALSE(fs::exists(path));  // moved back to .partial while open
+  World world = rec.checkpoint_world(0);
+  EXPECT_EQ(world.step_count(), 80);
+  world.step(10);
+  rec.append_frame(world);
+  rec.close();
+  RecordReader r(path);
+  EXPECT_EQ(r.frame_count(), 10);
+  EXPECT_EQ(r.frame(9).step, 90);
+}
+
+}  // namespace
+}  // namespace rubble
