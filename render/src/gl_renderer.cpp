@@ -78,7 +78,7 @@ layout(location = 0) in vec2 a_corner;    // x in {0, 1} along, y in {-1, 1} acr
 layout(location = 1) in vec4 a_ends;      // x0, y0, x1, y1
 layout(location = 2) in float a_width;
 layout(location = 3) in vec4 a_color;
-layout(location = 4) in vec2 a_dash;      // dash, gap
+layout(location = 4) in vec3 a_dash;      // dash, gap, offset
 uniform vec4 u_map;
 uniform float u_ppu;
 out vec2 v_pos;
@@ -86,7 +86,7 @@ flat out vec2 v_p0;
 flat out vec2 v_p1;
 flat out float v_half;
 flat out vec4 v_color;
-flat out vec2 v_dash;
+flat out vec3 v_dash;
 void main() {
   vec2 p0 = a_ends.xy, p1 = a_ends.zw;
   vec2 d = p1 - p0;
@@ -112,7 +112,7 @@ flat in vec2 v_p0;
 flat in vec2 v_p1;
 flat in float v_half;
 flat in vec4 v_color;
-flat in vec2 v_dash;
+flat in vec3 v_dash;
 uniform float u_ppu;
 out vec4 o_color;
 void main() {
@@ -125,7 +125,7 @@ void main() {
   if (v_dash.x > 0.0) {
     // Position in the dash period, shifted so the period is centred on the
     // dash: m in [-gap/2, dash + gap/2); inside the dash for 0 <= m <= dash.
-    float along = dd > 0.0 ? dot(q, d) / sqrt(dd) : 0.0;
+    float along = (dd > 0.0 ? dot(q, d) / sqrt(dd) : 0.0) + v_dash.z;
     float period = v_dash.x + v_dash.y;
     float m = mod(along + 0.5 * v_dash.y, period) - 0.5 * v_dash.y;
     coverage *= clamp(min(m, v_dash.x - m) * u_ppu + 0.5, 0.0, 1.0);
@@ -236,7 +236,7 @@ struct Program {
 
 // Float offsets of one vertex/instance record of each kind.
 constexpr int kCircleFloats = 12;   // x y r | fill rgba | outline rgba | outline width
-constexpr int kSegmentFloats = 11;  // x0 y0 x1 y1 | width | rgba | dash gap
+constexpr int kSegmentFloats = 12;  // x0 y0 x1 y1 | width | rgba | dash gap offset
 constexpr int kTriFloats = 9;       // x y | rgba | e0 e1 e2
 constexpr int kTextFloats = 8;      // x y | u v | rgba
 
@@ -415,7 +415,7 @@ struct Renderer::Impl {
       for (const Segment& s : list.segments) {
         segments.insert(segments.end(), {s.x0, s.y0, s.x1, s.y1, s.width});
         push_rgba(segments, s.color);
-        segments.insert(segments.end(), {s.dash, s.gap});
+        segments.insert(segments.end(), {s.dash, s.gap, s.dash_offset});
       }
       r.seg_n = segments.size() / kSegmentFloats - r.seg0;
       r.tri0 = tris.size() / kTriFloats;
@@ -516,7 +516,7 @@ struct Renderer::Impl {
         attrib(1, 4, kSegmentFloats, o + 0, true);
         attrib(2, 1, kSegmentFloats, o + 4, true);
         attrib(3, 4, kSegmentFloats, o + 5, true);
-        attrib(4, 2, kSegmentFloats, o + 9, true);
+        attrib(4, 3, kSegmentFloats, o + 9, true);
         glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(r.seg_n));
       }
       if (r.tri_n > 0) {

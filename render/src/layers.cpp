@@ -342,11 +342,15 @@ std::vector<double> nice_ticks(double lo, double hi, bool log, int target_count)
       break;
     }
   }
-  // Integer multiples of the step: no drift from repeated addition.
+  // Integer multiples of the step: no drift from repeated addition. Below 1
+  // the step is f / 10^m, computed by one division so that e.g. 3 x 0.2
+  // gives the double nearest 0.6.
+  const double f = std::round(step / mag);
+  const double inv = mag < 1 ? std::round(1 / mag) : 0;
   const auto k0 = static_cast<long long>(std::ceil(lo / step - 1e-9));
   const auto k1 = static_cast<long long>(std::floor(hi / step + 1e-9));
   for (long long k = k0; k <= k1; ++k) {
-    const double v = double(k) * step;
+    const double v = inv > 0 ? double(k) * f / inv : double(k) * step;
     out.push_back(std::fabs(v) < 1e-12 * step ? 0.0 : v);
   }
   return out;

@@ -243,16 +243,24 @@ Scene build_plot(const PlotSpec& spec) {
 
   // Data, clipped to the axes box. Points outside a log axis's domain break
   // lines; stairs with zero values on a log axis drop to the bottom edge.
+  // The dash pattern runs on along a series: `along` is the pixel length
+  // drawn so far, including clipped-away parts.
+  double along = 0;
   auto add_clipped = [&](double x0, double y0, double x1, double y1, const Series& s) {
-    if (!clip(x0, y0, x1, y1, left, top, right, bottom)) return;
-    const float dash = s.dashed ? 3 * s.width + 4 : 0, gap = s.dashed ? 2 * s.width + 3 : 0;
-    data.segments.push_back(
-        {float(x0), float(y0), float(x1), float(y1), s.width, s.color, dash, gap});
+    const double ox = x0, oy = y0, len = std::hypot(x1 - x0, y1 - y0);
+    if (clip(x0, y0, x1, y1, left, top, right, bottom)) {
+      const float dash = s.dashed ? 3 * s.width + 4 : 0, gap = s.dashed ? 2 * s.width + 3 : 0;
+      const auto offset = float(along + std::hypot(x0 - ox, y0 - oy));
+      data.segments.push_back(
+          {float(x0), float(y0), float(x1), float(y1), s.width, s.color, dash, gap, offset});
+    }
+    along += len;
   };
   auto py = [&](double v) {
     return my.usable(v) ? my(v) : (my.log && v <= 0 ? double(bottom) : NAN);
   };
   for (const Series& s : spec.series) {
+    along = 0;
     if (s.style == SeriesStyle::Line) {
       for (std::size_t k = 1; k < s.x.size(); ++k) {
         if (!mx.usable(s.x[k - 1]) || !mx.usable(s.x[k]) || !my.usable(s.y[k - 1]) ||
@@ -284,6 +292,7 @@ Scene build_plot(const PlotSpec& spec) {
 
   // Legend: top-right inside the axes, a sample stroke and the label per
   // labelled series, on a background-coloured box.
+  DrawList legend_box{"plot-legend-box", Space::Pixel, {}, {}, {}, {}};
   DrawList legend{"plot-legend", Space::Pixel, {}, {}, {}, {}};
   std::vector<const Series*> labelled;
   for (const Series& s : spec.series)
@@ -295,12 +304,19 @@ Scene build_plot(const PlotSpec& spec) {
     const float line = 1.4f * fpx, sample_w = 2.0f * fpx, padl = 0.5f * fpx;
     const float bw = padl + sample_w + 0.4f * fpx + wmax + padl;
     const float bh = 2 * padl + line * float(labelled.size());
-    const float x1 = right - 0.5f * fpx, x0 = x1 - bw, y0 = top + 0.5f * fpx;
-    add_rect(legend, x0, y0, x1, y0 + bh, spec.background);
-    legend.segments.push_back({x0, y0, x1, y0, 1, grid_colour, 0, 0});
-    legend.segments.push_back({x1, y0, x1, y0 + bh, 1, grid_colour, 0, 0});
-    legend.segments.push_back({x1, y0 + bh, x0, y0 + bh, 1, grid_colour, 0, 0});
-    legend.segments.push_back({x0, y0 + bh, x0, y0, 1, grid_colour, 0, 0});
+    const bool at_left = spec.legend_corner == PlotSpec::Corner::TopLeft ||
+                         spec.legend_corner == PlotSpec::Corner::BottomLeft;
+    const bool at_bottom = spec.legend_corner == PlotSpec::Corner::BottomRight ||
+                           spec.legend_corner == PlotSpec::Corner::BottomLeft;
+    const float x0 = at_left ? left + 0.5f * fpx : right - 0.5f * fpx - bw, x1 = x0 + bw;
+    const float y0 = at_bottom ? bottom - 0.5f * fpx - bh : top + 0.5f * fpx;
+    // The box goes in its own list: inside one list triangles are drawn after
+    // segments and would hide the sample strokes.
+    add_rect(legend_box, x0, y0, x1, y0 + bh, spec.background);
+    legend_box.segments.push_back({x0, y0, x1, y0, 1, grid_colour, 0, 0});
+    legend_box.segments.push_back({x1, y0, x1, y0 + bh, 1, grid_colour, 0, 0});
+    legend_box.segments.push_back({x1, y0 + bh, x0, y0 + bh, 1, grid_colour, 0, 0});
+    legend_box.segments.push_back({x0, y0 + bh, x0, y0, 1, grid_colour, 0, 0});
     for (std::size_t k = 0; k < labelled.size(); ++k) {
       const Series& s = *labelled[k];
       const float yc = y0 + padl + line * (float(k) + 0.5f);
@@ -320,6 +336,7 @@ Scene build_plot(const PlotSpec& spec) {
   scene.lists.push_back(std::move(grid));
   scene.lists.push_back(std::move(data));
   scene.lists.push_back(std::move(axes));
+  scene.lists.push_back(std::move(legend_box));
   scene.lists.push_back(std::move(legend));
   return scene;
 }

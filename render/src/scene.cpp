@@ -84,11 +84,13 @@ void add_rect_gradient_y(DrawList& ioList, float x0, float y0, float x1, float y
 
 void add_polyline(DrawList& ioList, const float* xs, const float* ys, std::size_t n, float width,
                   Rgba color, float dash, float gap) {
+  float along = 0;
   for (std::size_t k = 1; k < n; ++k) {
     if (!std::isfinite(xs[k - 1]) || !std::isfinite(ys[k - 1]) || !std::isfinite(xs[k]) ||
         !std::isfinite(ys[k]))
       continue;  // a gap in the data breaks the line
-    ioList.segments.push_back({xs[k - 1], ys[k - 1], xs[k], ys[k], width, color, dash, gap});
+    ioList.segments.push_back({xs[k - 1], ys[k - 1], xs[k], ys[k], width, color, dash, gap, along});
+    along += std::hypot(xs[k] - xs[k - 1], ys[k] - ys[k - 1]);
   }
 }
 

@@ -39,6 +39,7 @@ struct PlotSpec {
   Axis x, y;
   std::vector<Series> series;
   bool legend = true;
+  enum class Corner { TopRight, TopLeft, BottomRight, BottomLeft } legend_corner = Corner::TopRight;
   int width = 960, height = 640;
   Rgba background{1, 1, 1, 1};
   Rgba foreground{0, 0, 0, 1};  // axes, ticks and text

@@ -36,12 +36,15 @@ struct Circle {
 };
 
 // A straight stroke with round caps; width in the list's units (drawn at least
-// one pixel wide). dash > 0 makes it dashed: dash on, gap off, from (x0, y0).
+// one pixel wide). dash > 0 makes it dashed: dash on, gap off, starting
+// dash_offset into the pattern at (x0, y0) (polylines carry the offset on so
+// the pattern runs on across their segments).
 struct Segment {
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   float width = 1;
   Rgba color{};
   float dash = 0, gap = 0;
+  float dash_offset = 0;
 };
 
 // A filled triangle with per-vertex colours (linearly interpolated). Bit k of
