@@ -12,3 +12,5 @@ add_executable(rubble
   progress.cpp)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11)
+# cmd_analyze.cpp writes the /analysis group of analysis.h5 with the HDF5 C API.
+target_link_libraries(rubble PRIVATE HDF5::HDF5)
