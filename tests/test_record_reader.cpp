@@ -33,6 +33,9 @@ TEST(RecordReader, ReadsWhatTheWriterWrote) {
   EXPECT_EQ(r.meta().scenario_name, "reader-test");
   EXPECT_EQ(r.frame_count(), 4);
   EXPECT_EQ(r.frame(3).step, 9);
+  EXPECT_EQ(r.steps(), (std::vector<std::int64_t>{0, 3, 6, 9}));
+  ASSERT_EQ(r.times().size(), 4u);
+  EXPECT_EQ(r.times()[3], r.frame(3).time);
   EXPECT_EQ(r.path(), path);
   EXPECT_EQ(r.statics().radius.size(), 36u);
 }

@@ -125,6 +125,9 @@ class RecordReader {
   int frame_count() const;
   FrameFields fields() const;
   RecordFrame frame(int k) const;  // throws for k out of range
+  // Time (s) and step of every frame, without reading the frames.
+  std::vector<double> times() const;
+  std::vector<std::int64_t> steps() const;
   bool has_checkpoint() const;
   // Loads the stored checkpoint into a new world built from the definition
   // stored with it (threads > 0 overrides the thread count). Throws if there

@@ -226,6 +226,20 @@ RecordFrame RecordReader::frame(int k) const {
   return out;
 }
 
+std::vector<double> RecordReader::times() const {
+  const Impl& r = *impl_;
+  std::vector<double> t(static_cast<std::size_t>(r.frames));
+  h5::read_rows(r.time, H5T_NATIVE_DOUBLE, 0, t.size(), t.data(), "/frames/time", r.w);
+  return t;
+}
+
+std::vector<std::int64_t> RecordReader::steps() const {
+  const Impl& r = *impl_;
+  std::vector<std::int64_t> s(static_cast<std::size_t>(r.frames));
+  h5::read_rows(r.step, H5T_NATIVE_INT64, 0, s.size(), s.data(), "/frames/step", r.w);
+  return s;
+}
+
 World RecordReader::load_checkpoint(int threads) const {
   const Impl& r = *impl_;
   if (!r.checkpoint) {

@@ -97,7 +97,6 @@ void write_xdmf(const std::string& record_path, const std::string& xmf_path) {
   const FrameFields fields = record.fields();
   const std::string h5ref = xml_escape(record_reference(record_path, xmf_path));
 
-  // Frame times, read from the record (the only per-frame light data).
   std::ostringstream o;
   o << "<?xml version=\"1.0\" ?>\n"
     << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
@@ -106,11 +105,13 @@ void write_xdmf(const std::string& record_path, const std::string& xmf_path) {
     << "<Xdmf Version=\"2.0\">\n"
     << "  <Domain>\n"
     << "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  const std::vector<double> times = record.times();
+  const std::vector<std::int64_t> steps = record.steps();
   for (int k = 0; k < frames; ++k) {
-    const RecordFrame f = record.frame(k);
+    const auto kk = static_cast<std::size_t>(k);
     const std::string in = "        ";
-    o << "      <Grid Name=\"step " << f.step << "\" GridType=\"Uniform\">\n"
-      << in << "<Time Value=\"" << number(f.time) << "\"/>\n"
+    o << "      <Grid Name=\"step " << steps[kk] << "\" GridType=\"Uniform\">\n"
+      << in << "<Time Value=\"" << number(times[kk]) << "\"/>\n"
       << in << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n
       << "\" NodesPerElement=\"1\"/>\n"
       << in << "<Geometry GeometryType=\"X_Y\">\n";
