@@ -29,7 +29,7 @@ void gravity_direct(const GravityInput& in, std::span<double> ax, std::span<doub
   const double* r = in.radius.data();
   // Rows are independent; a static schedule only decides who computes them.
   const auto rows = static_cast<long>(n);
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (long li = 0; li < rows; ++li) {
     const auto i = static_cast<std::size_t>(li);
     double sx = 0, sy = 0;
@@ -79,7 +79,7 @@ double gravity_potential_energy(const GravityInput& in, int threads) {
   std::vector<double> partial(n, 0.0);
   const auto rows = static_cast<long>(n);
   // Rows shrink with i; round-robin chunks balance the triangle.
-#pragma omp parallel for schedule(static, 16) num_threads(threads)
+#pragma omp parallel for schedule(static, 16) num_threads(threads) if (threads > 1)
   for (long li = 0; li < rows; ++li) {
     const auto i = static_cast<std::size_t>(li);
     partial[i] = in.mass[i] *

@@ -563,7 +563,7 @@ void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<doubl
   for (auto& s : scratch) s.cell_terms = s.pair_terms = 0;
     // Any schedule gives the same results (each group is self-contained);
     // dynamic balances groups of different cost.
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) if (threads > 1)
   {
     Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 4)

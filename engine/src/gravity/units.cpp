@@ -18,7 +18,7 @@ double mean_pair_sum(std::span<const double> x, std::span<const double> y,
   const std::size_t n = x.size();
   std::vector<double> row(n, 0.0);
   const auto rows = static_cast<long>(n);
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (long li = 0; li < rows; ++li) {
     const auto i = static_cast<std::size_t>(li);
     double s = 0;
