@@ -175,7 +175,9 @@ TEST(Checkpoint, ARecordResumedFromItsCheckpointMatchesTheUninterruptedRun) {
     EXPECT_EQ(partial.load_checkpoint(0).step_count(), 80);
   }
 
-  RecordWriter rec = RecordWriter::resume(cut);
+  // Either name of the interrupted record works.
+  RecordWriter rec = RecordWriter::resume(cut + ".partial");
+  EXPECT_EQ(rec.path(), cut);
   World world = rec.checkpoint_world(0);
   ASSERT_EQ(world.step_count(), 80);
   EXPECT_EQ(rec.frames_written(), 9);  // the frame at step 90 is dropped
@@ -205,6 +207,19 @@ TEST(Checkpoint, ARecordResumedFromItsCheckpointMatchesTheUninterruptedRun) {
     }
   }
   EXPECT_EQ(b.load_checkpoint(0).state_hash(), a.load_checkpoint(0).state_hash());
+}
+
+TEST(Checkpoint, ResumeRefusesARecordWithoutCheckpointAndLeavesItAlone) {
+  const std::string path = test::temp_dir("nockpt") + "/record.h5";
+  World world = test::make_cluster(3);
+  RecordWriter rec(path, {}, world, {}, false);
+  rec.append_frame(world);
+  rec.close();
+  const std::string before = test::read_bytes(path);
+  EXPECT_EQ(error_of([&] { RecordWriter::resume(path); }),
+            path + ": has no /checkpoint to resume from (the run wrote none before it stopped)");
+  EXPECT_EQ(test::read_bytes(path), before);
+  EXPECT_FALSE(fs::exists(path + ".partial"));
 }
 
 TEST(Checkpoint, AFinishedRecordCanBeResumedAndExtended) {

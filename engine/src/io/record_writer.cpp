@@ -323,65 +323,92 @@ const std::string& RecordWriter::path() const {
   return impl_->path;
 }
 
-RecordWriter RecordWriter::resume(const std::string& path) {
+RecordWriter RecordWriter::resume(const std::string& given) {
+  // Either name of the record is accepted: <path> or <path>.partial.
+  std::string path = given;
+  const std::string suffix = ".partial";
+  if (path.size() > suffix.size() && path.ends_with(suffix))
+    path.resize(path.size() - suffix.size());
   auto impl = std::make_unique<Impl>();
   Impl& r = *impl;
   r.path = path;
-  r.partial = path + ".partial";
+  r.partial = path + suffix;
   r.w = io::where(path);
   std::error_code ec;
 
   // An interrupted run left <path>.partial; a finished one is reopened by
   // moving it back to .partial, so it is renamed again only when complete.
-  if (!fs::exists(r.partial, ec)) {
-    if (!fs::exists(path, ec)) h5::fail(r.w, "no such record (nor " + r.partial + ")");
+  // Everything is checked read-only first: a file that cannot be resumed is
+  // neither moved nor modified.
+  const bool finished = !fs::exists(r.partial, ec);
+  const std::string source = finished ? path : r.partial;
+  if (finished && !fs::exists(path, ec)) {
+    h5::fail(r.w, "no such record (nor " + r.partial + ")");
+  }
+  int readable = 0;
+  {
+    const RecordReader probe(source);
+    if (!probe.has_checkpoint()) {
+      h5::fail(io::where(source),
+               "has no /checkpoint to resume from (the run wrote none before it stopped)");
+    }
+    readable = probe.frame_count();
+  }
+  if (finished) {
     fs::rename(path, r.partial, ec);
     if (ec) h5::fail(r.w, "cannot reopen for resuming: " + ec.message());
   }
-  const h5::Where pw = io::where(r.partial);
-  r.file = h5::open_file(r.partial, true, pw);
-  r.w = pw;
-  io::check_provenance(r.file, io::kRecordFormat, pw);
-  if (!h5::exists(r.file, "/checkpoint")) {
-    h5::fail(pw, "has no /checkpoint to resume from (the run wrote none before it stopped)");
-  }
-  r.contact_mtype = h5::contact_packed_native_type();
-  r.fields.contacts = h5::read_attr_bool(r.file, "/", "fields.contacts", pw);
-  r.fields.stress = h5::read_attr_bool(r.file, "/", "fields.stress", pw);
-  r.fields.coordination = h5::read_attr_bool(r.file, "/", "fields.coordination", pw);
-  r.n = static_cast<int>(h5::read_attr_int(r.file, "/", "n_particles", pw));
 
-  // Keep exactly the frames written up to the checkpoint.
-  const std::int64_t fc = io::checkpoint_frame_count(r.file, "/checkpoint", pw);
-  if (fc < 0) h5::fail(pw, "/checkpoint has no frame count");
-  const auto rows = static_cast<hsize_t>(fc);
-  for (std::size_t k = 0; k < std::size(kFrameArrays); ++k) {
-    r.arrays[k].open(r.file, kFrameArrays[k].path, H5T_NATIVE_DOUBLE, rows, pw);
-  }
-  if (r.fields.stress) r.stress.open(r.file, "/frames/stress", H5T_NATIVE_DOUBLE, rows, pw);
-  if (r.fields.coordination) {
-    r.coordination.open(r.file, "/frames/coordination", H5T_NATIVE_INT32, rows, pw);
-  }
-  if (r.fields.contacts) {
-    std::int64_t kept = 0;
-    if (fc > 0) {
-      h5::Id off = h5::open_dataset(r.file, "/frames/contact_offset", pw, io::kRecordHint);
-      h5::Id cnt = h5::open_dataset(r.file, "/frames/contact_count", pw, io::kRecordHint);
-      std::int64_t o = 0, c = 0;
-      h5::read_rows(off, H5T_NATIVE_INT64, rows - 1, 1, &o, "/frames/contact_offset", pw);
-      h5::read_rows(cnt, H5T_NATIVE_INT64, rows - 1, 1, &c, "/frames/contact_count", pw);
-      kept = o + c;
+  const h5::Where pw = io::where(r.partial);
+  try {
+    r.file = h5::open_file(r.partial, true, pw);
+    r.w = pw;
+    r.contact_mtype = h5::contact_packed_native_type();
+    r.fields.contacts = h5::read_attr_bool(r.file, "/", "fields.contacts", pw);
+    r.fields.stress = h5::read_attr_bool(r.file, "/", "fields.stress", pw);
+    r.fields.coordination = h5::read_attr_bool(r.file, "/", "fields.coordination", pw);
+    r.n = static_cast<int>(h5::read_attr_int(r.file, "/", "n_particles", pw));
+    const std::int64_t fc = io::checkpoint_frame_count(r.file, "/checkpoint", pw);
+    if (fc < 0 || fc > readable) {
+      h5::fail(pw, "/checkpoint was taken after frame " + std::to_string(fc) + " but only " +
+                       std::to_string(readable) + " frames are readable (damaged record?)");
     }
-    r.contacts.open(r.file, "/frames/contacts", r.contact_mtype, static_cast<hsize_t>(kept), pw);
-    r.contact_offset.open(r.file, "/frames/contact_offset", H5T_NATIVE_INT64, rows, pw);
-    r.contact_count.open(r.file, "/frames/contact_count", H5T_NATIVE_INT64, rows, pw);
+
+    // Keep exactly the frames written up to the checkpoint.
+    const auto rows = static_cast<hsize_t>(fc);
+    for (std::size_t k = 0; k < std::size(kFrameArrays); ++k) {
+      r.arrays[k].open(r.file, kFrameArrays[k].path, H5T_NATIVE_DOUBLE, rows, pw);
+    }
+    if (r.fields.stress) r.stress.open(r.file, "/frames/stress", H5T_NATIVE_DOUBLE, rows, pw);
+    if (r.fields.coordination) {
+      r.coordination.open(r.file, "/frames/coordination", H5T_NATIVE_INT32, rows, pw);
+    }
+    if (r.fields.contacts) {
+      std::int64_t kept = 0;
+      if (fc > 0) {
+        h5::Id off = h5::open_dataset(r.file, "/frames/contact_offset", pw, io::kRecordHint);
+        h5::Id cnt = h5::open_dataset(r.file, "/frames/contact_count", pw, io::kRecordHint);
+        std::int64_t o = 0, c = 0;
+        h5::read_rows(off, H5T_NATIVE_INT64, rows - 1, 1, &o, "/frames/contact_offset", pw);
+        h5::read_rows(cnt, H5T_NATIVE_INT64, rows - 1, 1, &c, "/frames/contact_count", pw);
+        kept = o + c;
+      }
+      r.contacts.open(r.file, "/frames/contacts", r.contact_mtype, static_cast<hsize_t>(kept), pw);
+      r.contact_offset.open(r.file, "/frames/contact_offset", H5T_NATIVE_INT64, rows, pw);
+      r.contact_count.open(r.file, "/frames/contact_count", H5T_NATIVE_INT64, rows, pw);
+    }
+    r.time.open(r.file, "/frames/time", H5T_NATIVE_DOUBLE, rows, pw);
+    r.step.open(r.file, "/frames/step", H5T_NATIVE_INT64, rows, pw);
+    r.frames = static_cast<int>(fc);
+    r.flush();
+    r.open_frames_flushed();
+    r.commit_frames();
+  } catch (...) {
+    r.close_datasets();
+    r.file.reset();
+    if (finished) fs::rename(r.partial, path, ec);
+    throw;
   }
-  r.time.open(r.file, "/frames/time", H5T_NATIVE_DOUBLE, rows, pw);
-  r.step.open(r.file, "/frames/step", H5T_NATIVE_INT64, rows, pw);
-  r.frames = static_cast<int>(fc);
-  r.flush();
-  r.open_frames_flushed();
-  r.commit_frames();
   r.w = io::where(path);
   return RecordWriter(std::move(impl));
 }
