@@ -66,11 +66,6 @@ constexpr CounterRef kCounters[] = {
     {"counters.rolling_events", &Counters::rolling_events},
 };
 
-void write_unit(hid_t loc, const std::string& dset_name, const char* unit, const h5::Where& w) {
-  h5::Id d(h5::check(H5Dopen2(loc, dset_name.c_str(), H5P_DEFAULT), w, "open " + dset_name));
-  h5::write_attr(d, "unit", std::string(unit), w);
-}
-
 // Contacts must reference particles in range and be sorted by (i, j): the
 // merge-join in the contact kernel relies on it, and a damaged file must not
 // be able to index out of bounds.
@@ -114,7 +109,7 @@ void write_checkpoint_group(hid_t file, const std::string& name, const World& wo
   for (const ArrayRef& a : kArrays) {
     const std::string path = name + "/" + a.name;
     h5::write_array<double>(file, path, std::span<const double>((s.*a.member).data(), n), w);
-    write_unit(file, path, a.unit, w);
+    h5::write_unit(file, path, a.unit, w);
   }
   h5::write_contacts(file, name + "/contacts", s.contacts, w);
 }

@@ -1,6 +1,7 @@
 // h5.cpp — RAII and error helpers over the HDF5 C API (see h5.hpp).
 #include "io/h5.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstring>
 #include <filesystem>
@@ -311,6 +312,11 @@ std::vector<std::string> attr_names(hid_t obj, const Where& w) {
   return names;
 }
 
+void write_unit(hid_t loc, const std::string& name, const char* unit, const Where& w) {
+  Id d(check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), w, "open " + name));
+  write_attr(d, "unit", std::string(unit), w);
+}
+
 // --- contact compound type -------------------------------------------------
 
 namespace {
@@ -496,18 +502,20 @@ Id chunked_plist(std::span<const hsize_t> chunk, bool compress, const Where& w) 
 void Appendable::create(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype,
                         std::span<const hsize_t> row, hsize_t chunk_rows, bool compress,
                         const Where& w) {
+  if (row.size() + 1 > kMaxRank) fail(w, name + ": too many dimensions");
   name_ = name;
   mtype_ = mtype;
-  row_.assign(row.begin(), row.end());
+  rank_ = static_cast<int>(row.size()) + 1;
+  std::copy(row.begin(), row.end(), row_);
   rows_ = 0;
   std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{chunk_rows};
-  for (hsize_t r : row_) {
+  for (hsize_t r : row) {
     dims.push_back(r);
     maxdims.push_back(r);
     // A zero-sized dimension cannot be a chunk size.
     chunk.push_back(r > 0 ? r : 1);
   }
-  Id space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), w,
+  Id space(check(H5Screate_simple(rank_, dims.data(), maxdims.data()), w,
                  "create a dataspace for " + name));
   Id dcpl = chunked_plist(chunk, compress, w);
   dset_ = Id(check(H5Dcreate2(loc, name.c_str(), ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), w,
@@ -520,10 +528,11 @@ void Appendable::open(hid_t loc, const std::string& name, hid_t mtype, hsize_t r
   mtype_ = mtype;
   dset_ = open_dataset(loc, name, w, "not a rubble record?");
   std::vector<hsize_t> dims = shape(dset_);
-  if (dims.empty() || dims[0] < rows) {
+  if (dims.empty() || dims.size() > kMaxRank || dims[0] < rows) {
     fail(w, name + " holds fewer rows than its index promises (damaged record?)");
   }
-  row_.assign(dims.begin() + 1, dims.end());
+  rank_ = static_cast<int>(dims.size());
+  std::copy(dims.begin() + 1, dims.end(), row_);
   rows_ = rows;
   dims[0] = rows;
   check_status(H5Dset_extent(dset_, dims.data()), w, "truncate " + name);
@@ -531,20 +540,18 @@ void Appendable::open(hid_t loc, const std::string& name, hid_t mtype, hsize_t r
 
 void Appendable::append(const void* data, hsize_t count, const Where& w) {
   if (count == 0) return;
-  // Grow by `count` rows, then write them as one hyperslab.
-  std::vector<hsize_t> dims{rows_ + count}, start{rows_}, block{count};
-  for (hsize_t r : row_) {
-    dims.push_back(r);
-    start.push_back(0);
-    block.push_back(r);
-  }
-  check_status(H5Dset_extent(dset_, dims.data()), w, "extend " + name_);
+  // Grow by `count` rows, then write them as one hyperslab (fixed-size
+  // arrays: this runs for every dataset of every frame).
+  hsize_t dims[kMaxRank], start[kMaxRank] = {}, block[kMaxRank];
+  dims[0] = rows_ + count;
+  start[0] = rows_;
+  block[0] = count;
+  for (int d = 1; d < rank_; ++d) dims[d] = block[d] = row_[d - 1];
+  check_status(H5Dset_extent(dset_, dims), w, "extend " + name_);
   Id fspace(check(H5Dget_space(dset_), w, "get the dataspace of " + name_));
-  check_status(
-      H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start.data(), nullptr, block.data(), nullptr), w,
-      "select rows of " + name_);
-  Id mspace(check(H5Screate_simple(static_cast<int>(block.size()), block.data(), nullptr), w,
-                  "create a memory dataspace"));
+  check_status(H5Sselect_hyperslab(fspace, H5S_SELECT_SET, start, nullptr, block, nullptr), w,
+               "select rows of " + name_);
+  Id mspace(check(H5Screate_simple(rank_, block, nullptr), w, "create a memory dataspace"));
   check_status(H5Dwrite(dset_, mtype_, mspace, fspace, H5P_DEFAULT, data), w, "write " + name_);
   rows_ += count;
 }

@@ -93,6 +93,9 @@ std::vector<double> read_attr_doubles(hid_t obj, const std::string& owner, const
 // Names of every attribute of obj, in creation (or name) order.
 std::vector<std::string> attr_names(hid_t obj, const Where& w);
 
+// Sets the "unit" string attribute of dataset `name` (e.g. "m/s").
+void write_unit(hid_t loc, const std::string& name, const char* unit, const Where& w);
+
 // --- datasets --------------------------------------------------------------
 // Native memory types of the element types we store.
 template <class T>
@@ -181,7 +184,9 @@ class Appendable {
  private:
   Id dset_;
   hid_t mtype_ = H5I_INVALID_HID;  // not owned (native or kept elsewhere)
-  std::vector<hsize_t> row_;
+  static constexpr int kMaxRank = 4;
+  int rank_ = 1;                    // 1 + row dimensions
+  hsize_t row_[kMaxRank - 1] = {};  // shape of one row
   hsize_t rows_ = 0;
   std::string name_;
 };

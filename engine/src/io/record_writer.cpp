@@ -78,11 +78,6 @@ constexpr hsize_t kFrameChunkRows = 1;
 constexpr hsize_t kIndexChunk = 1024;    // rows of /frames/time, step, contact index
 constexpr hsize_t kContactChunk = 4096;  // rows of /frames/contacts (304 KiB)
 
-void write_unit(hid_t loc, const std::string& name, const char* unit, const h5::Where& w) {
-  h5::Id d(h5::check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), w, "open " + name));
-  h5::write_attr(d, "unit", std::string(unit), w);
-}
-
 void write_meta(hid_t root, const RecordMeta& meta, const WorldDef& def, FrameFields fields, int n,
                 const h5::Where& w) {
   io::write_provenance(root, io::kRecordFormat, w);
@@ -117,10 +112,10 @@ void write_statics(hid_t file, const World& world, const h5::Where& w) {
   // One material for every particle today; the index keeps the schema open.
   const std::vector<std::int32_t> material(s.size(), 0);
   h5::write_array<std::int32_t>(file, "/static/material", material, w);
-  write_unit(file, "/static/radius", "m", w);
-  write_unit(file, "/static/mass", "kg", w);
-  write_unit(file, "/static/inertia", "kg m^2", w);
-  write_unit(file, "/static/material", "1", w);
+  h5::write_unit(file, "/static/radius", "m", w);
+  h5::write_unit(file, "/static/mass", "kg", w);
+  h5::write_unit(file, "/static/inertia", "kg m^2", w);
+  h5::write_unit(file, "/static/material", "1", w);
 }
 
 void create_frames(RecordWriter::Impl& r) {
@@ -134,17 +129,17 @@ void create_frames(RecordWriter::Impl& r) {
   for (std::size_t k = 0; k < std::size(kFrameArrays); ++k) {
     const FrameArray& a = kFrameArrays[k];
     r.arrays[k].create(r.file, a.path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, row_n, rows, true, w);
-    write_unit(r.file, a.path, a.unit, w);
+    h5::write_unit(r.file, a.path, a.unit, w);
   }
   if (r.fields.stress) {
     r.stress.create(r.file, "/frames/stress", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, row_n4, rows, true,
                     w);
-    write_unit(r.file, "/frames/stress", "N/m", w);
+    h5::write_unit(r.file, "/frames/stress", "N/m", w);
   }
   if (r.fields.coordination) {
     r.coordination.create(r.file, "/frames/coordination", H5T_STD_I32LE, H5T_NATIVE_INT32, row_n,
                           rows, true, w);
-    write_unit(r.file, "/frames/coordination", "1", w);
+    h5::write_unit(r.file, "/frames/coordination", "1", w);
   }
   if (r.fields.contacts) {
     h5::Id ftype = h5::contact_file_type();
@@ -157,9 +152,9 @@ void create_frames(RecordWriter::Impl& r) {
   }
   r.time.create(r.file, "/frames/time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, kIndexChunk, false,
                 w);
-  write_unit(r.file, "/frames/time", "s", w);
+  h5::write_unit(r.file, "/frames/time", "s", w);
   r.step.create(r.file, "/frames/step", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, kIndexChunk, false, w);
-  write_unit(r.file, "/frames/step", "1", w);
+  h5::write_unit(r.file, "/frames/step", "1", w);
 }
 
 }  // namespace
