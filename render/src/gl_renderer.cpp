@@ -10,11 +10,14 @@
 #include <GL/glcorearb.h>
 #include <GL/osmesa.h>
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <vector>
 
 #include "rubble/error.hpp"
@@ -25,9 +28,12 @@ namespace rubble::render {
 
 namespace {
 
-// Circles: a unit quad per instance; the fragment shader measures the
-// distance to the centre in pixels and turns it into coverage (an analytic
-// anti-aliased edge one pixel wide).
+// Circles: one quad per circle (instance data repeated on its 4 corners);
+// the fragment shader measures the distance to the centre in pixels and turns
+// it into coverage (an analytic anti-aliased edge one pixel wide).
+// llvmpipe runs its vertex pipeline once per instance of an instanced draw,
+// which costs ~10 us per instance; quads expanded into one indexed draw cost
+// a fraction of that, so instancing is done by hand.
 constexpr const char* kCircleVs = R"(#version 330 core
 layout(location = 0) in vec2 a_corner;
 layout(location = 1) in vec3 a_circle;   // x, y, radius
@@ -62,6 +68,53 @@ uniform float u_ppu;
 out vec4 o_color;
 void main() {
   float dist = length(v_local);
+  float coverage = clamp((v_radius - dist) * u_ppu + 0.5, 0.0, 1.0);
+  float ring = v_ring > 0.0 ? clamp((dist - (v_radius - v_ring)) * u_ppu + 0.5, 0.0, 1.0) : 0.0;
+  vec4 c = mix(v_fill, v_outline, ring) * coverage;
+  if (c.a <= 0.0) discard;
+  o_color = c;
+}
+)";
+
+// Circles as point sprites: one vertex per circle instead of a quad's two
+// triangles, which halves llvmpipe's primitive setup and avoids shading the
+// blocks along the quad's diagonal twice. GL drops a point whose centre is
+// outside the viewport, so circles centred off-screen (and circles larger
+// than the largest point size) take the quad path.
+constexpr const char* kPointVs = R"(#version 330 core
+layout(location = 1) in vec3 a_circle;   // x, y, radius
+layout(location = 2) in vec4 a_fill;
+layout(location = 3) in vec4 a_outline;
+layout(location = 4) in float a_outline_width;
+uniform vec4 u_map;
+uniform float u_ppu;
+flat out float v_extent;
+flat out float v_radius;
+flat out float v_ring;
+flat out vec4 v_fill;
+flat out vec4 v_outline;
+void main() {
+  v_extent = a_circle.z + 1.0 / u_ppu;
+  v_radius = a_circle.z;
+  v_ring = a_outline_width;
+  v_fill = vec4(a_fill.rgb * a_fill.a, a_fill.a);
+  v_outline = vec4(a_outline.rgb * a_outline.a, a_outline.a);
+  gl_PointSize = 2.0 * v_extent * u_ppu;
+  gl_Position = vec4(a_circle.xy * u_map.xy + u_map.zw, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kPointFs = R"(#version 330 core
+flat in float v_extent;
+flat in float v_radius;
+flat in float v_ring;
+flat in vec4 v_fill;
+flat in vec4 v_outline;
+uniform float u_ppu;
+out vec4 o_color;
+void main() {
+  vec2 local = (gl_PointCoord * 2.0 - 1.0) * v_extent;
+  float dist = length(local);
   float coverage = clamp((v_radius - dist) * u_ppu + 0.5, 0.0, 1.0);
   float ring = v_ring > 0.0 ? clamp((dist - (v_radius - v_ring)) * u_ppu + 0.5, 0.0, 1.0) : 0.0;
   vec4 c = mix(v_fill, v_outline, ring) * coverage;
@@ -235,10 +288,15 @@ struct Program {
 };
 
 // Float offsets of one vertex/instance record of each kind.
-constexpr int kCircleFloats = 12;   // x y r | fill rgba | outline rgba | outline width
-constexpr int kSegmentFloats = 12;  // x0 y0 x1 y1 | width | rgba | dash gap offset
-constexpr int kTriFloats = 9;       // x y | rgba | e0 e1 e2
-constexpr int kTextFloats = 8;      // x y | u v | rgba
+// Circle and segment vertices carry their quad corner first.
+constexpr int kCircleFloats = 14;   // corner | x y r | fill rgba | outline rgba | outline width
+constexpr int kSegmentFloats = 14;  // corner | x0 y0 x1 y1 | width | rgba | dash gap offset
+constexpr int kPointFloats = 12;    // x y r | fill rgba | outline rgba | outline width
+constexpr int kTriFloats = 9;
+constexpr float kCircleCorners[4][2] = {{-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+constexpr float kSegmentCorners[4][2] = {
+    {0, -1}, {1, -1}, {0, 1}, {1, 1}};  // x y | rgba | e0 e1 e2
+constexpr int kTextFloats = 8;          // x y | u v | rgba
 
 // Shelf-packed glyph atlas of one pixel size (GL_R8 texture).
 struct Atlas {
@@ -263,14 +321,17 @@ void push_rgba(std::vector<float>& v, const Rgba& c) {
 struct Renderer::Impl {
   OSMesaContext context = nullptr;
   Image frame;
-  Program circle, segment, triangle, text;
+  Program circle, point, segment, triangle, text;
+  float max_point_size = 0;  // pixels
   GLuint vao = 0;
-  GLuint quad_vbo = 0, circle_vbo = 0, segment_vbo = 0, tri_vbo = 0, text_vbo = 0;
+  GLuint index_vbo = 0, point_vbo = 0, circle_vbo = 0, segment_vbo = 0, tri_vbo = 0, text_vbo = 0;
+  std::size_t index_quads = 0;  // quads the index buffer covers
+  std::vector<std::uint32_t> indices;
   std::map<int, Atlas> atlases;  // by pixel size
   // Staging arrays, reused frame to frame (capacity is kept by clear()).
-  std::vector<float> circles, segments, tris, texts;
+  std::vector<float> points, circles, segments, tris, texts;
   struct ListRange {
-    std::size_t circle0, circle_n, seg0, seg_n, tri0, tri_n;
+    std::size_t point0, point_n, circle0, circle_n, seg0, seg_n, tri0, tri_n;
     // Text quads of a list are grouped by atlas: (size, first vertex, count).
     std::size_t text_begin, text_end;
   };
@@ -395,6 +456,7 @@ struct Renderer::Impl {
   }
 
   void stage(const Scene& scene) {
+    points.clear();
     circles.clear();
     segments.clear();
     tris.clear();
@@ -403,22 +465,40 @@ struct Renderer::Impl {
     runs.clear();
     for (const DrawList& list : scene.lists) {
       ListRange r{};
-      r.circle0 = circles.size() / kCircleFloats;
+      r.point0 = points.size() / kPointFloats;
+      r.circle0 = circles.size() / (4 * kCircleFloats);
+      const bool world = list.space == Space::World;
+      const double ppu = world ? scene.camera.pixels_per_unit : 1.0;
       for (const Circle& c : list.circles) {
-        circles.insert(circles.end(), {c.x, c.y, c.radius});
-        push_rgba(circles, c.fill);
-        push_rgba(circles, c.outline);
-        circles.push_back(c.outline_width);
+        double px = c.x, py = c.y;
+        if (world) world_to_pixel(scene.camera, scene.width, scene.height, c.x, c.y, px, py);
+        const double size = 2 * (double(c.radius) * ppu + 1);
+        if (px >= 0 && px < scene.width && py >= 0 && py < scene.height && size <= max_point_size) {
+          points.insert(points.end(), {c.x, c.y, c.radius});
+          push_rgba(points, c.fill);
+          push_rgba(points, c.outline);
+          points.push_back(c.outline_width);
+          continue;
+        }
+        for (const auto& k : kCircleCorners) {
+          circles.insert(circles.end(), {k[0], k[1], c.x, c.y, c.radius});
+          push_rgba(circles, c.fill);
+          push_rgba(circles, c.outline);
+          circles.push_back(c.outline_width);
+        }
       }
-      r.circle_n = circles.size() / kCircleFloats - r.circle0;
-      r.seg0 = segments.size() / kSegmentFloats;
-      for (const Segment& s : list.segments) {
-        segments.insert(segments.end(), {s.x0, s.y0, s.x1, s.y1, s.width});
-        push_rgba(segments, s.color);
-        segments.insert(segments.end(), {s.dash, s.gap, s.dash_offset});
+      r.circle_n = circles.size() / (4 * kCircleFloats) - r.circle0;
+      r.point_n = points.size() / kPointFloats - r.point0;
+      r.seg0 = segments.size() / (4 * kSegmentFloats);
+      for (const Segment& g : list.segments) {
+        for (const auto& k : kSegmentCorners) {
+          segments.insert(segments.end(), {k[0], k[1], g.x0, g.y0, g.x1, g.y1, g.width});
+          push_rgba(segments, g.color);
+          segments.insert(segments.end(), {g.dash, g.gap, g.dash_offset});
+        }
       }
-      r.seg_n = segments.size() / kSegmentFloats - r.seg0;
-      r.tri0 = tris.size() / kTriFloats;
+      r.seg_n = segments.size() / (4 * kSegmentFloats) - r.seg0;
+      r.tri0 = tris.size() / (3 * kTriFloats);
       for (const Triangle& t : list.triangles) {
         // Twice the triangle's area over an edge's length is the height
         // from the opposite vertex; disabled edges get a constant far value.
@@ -439,7 +519,7 @@ struct Renderer::Impl {
           }
         }
       }
-      r.tri_n = tris.size() / kTriFloats - r.tri0;
+      r.tri_n = tris.size() / (3 * kTriFloats) - r.tri0;
       r.text_begin = runs.size();
       stage_texts(scene, list);
       r.text_end = runs.size();
@@ -447,26 +527,47 @@ struct Renderer::Impl {
     }
   }
 
-  static void upload(GLuint vbo, const std::vector<float>& data) {
+  // Refills a vertex buffer in place: the previous frame finished at its
+  // glFinish, and keeping the storage avoids the reallocation (and page
+  // faults) that orphaning with glBufferData costs every frame. The storage
+  // grows by half again when it is too small.
+  std::map<GLuint, std::size_t> capacity;  // bytes, by buffer
+  void upload(GLuint vbo, const std::vector<float>& data) {
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    // Orphan and refill: the driver need not wait for the previous frame.
-    glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(data.size() * sizeof(float)),
-                 data.empty() ? nullptr : data.data(), GL_STREAM_DRAW);
+    const std::size_t bytes = data.size() * sizeof(float);
+    std::size_t& cap = capacity[vbo];
+    if (bytes > cap) {
+      cap = std::max<std::size_t>(bytes + bytes / 2, 4096);
+      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(cap), nullptr, GL_DYNAMIC_DRAW);
+    }
+    if (bytes > 0) glBufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(bytes), data.data());
   }
 
-  static void attrib(GLuint index, int count, int stride_floats, std::size_t offset_floats,
-                     bool instanced) {
+  static void attrib(GLuint index, int count, int stride_floats, std::size_t offset_floats) {
     glEnableVertexAttribArray(index);
     glVertexAttribPointer(index, count, GL_FLOAT, GL_FALSE, GLsizei(stride_floats * 4),
                           reinterpret_cast<const void*>(offset_floats * 4));
-    glVertexAttribDivisor(index, instanced ? 1 : 0);
   }
 
   void disable_attribs() {
-    for (GLuint k = 0; k < 5; ++k) {
-      glDisableVertexAttribArray(k);
-      glVertexAttribDivisor(k, 0);
+    for (GLuint k = 0; k < 5; ++k) glDisableVertexAttribArray(k);
+  }
+
+  // Two triangles (0, 1, 2), (2, 1, 3) per quad, for the most quads any list
+  // of this frame has; the buffer only ever grows.
+  void ensure_indices(std::size_t quads) {
+    if (quads <= index_quads) return;
+    indices.resize(6 * quads);
+    for (std::size_t q = 0; q < quads; ++q) {
+      const auto v = std::uint32_t(4 * q);
+      const std::uint32_t tri[6] = {v, v + 1, v + 2, v + 2, v + 1, v + 3};
+      std::copy(tri, tri + 6, indices.begin() + std::ptrdiff_t(6 * q));
     }
+    glBindVertexArray(vao);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_vbo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)),
+                 indices.data(), GL_STATIC_DRAW);
+    index_quads = quads;
   }
 
   void draw(const Scene& scene) {
@@ -479,45 +580,60 @@ struct Renderer::Impl {
     // Pixels: ndc = (2 px / w - 1, 1 - 2 py / h).
     const std::array<float, 4> pixel_map = {2 / w, -2 / h, -1, 1};
     // Text quads are always staged in pixels.
+    upload(point_vbo, points);
     upload(circle_vbo, circles);
     upload(segment_vbo, segments);
     upload(tri_vbo, tris);
     upload(text_vbo, texts);
+    std::size_t quads = 0;
+    for (const ListRange& r : ranges) quads = std::max({quads, r.circle_n, r.seg_n});
+    ensure_indices(quads);
     glBindVertexArray(vao);
     for (std::size_t li = 0; li < scene.lists.size(); ++li) {
       const ListRange& r = ranges[li];
       const bool world = scene.lists[li].space == Space::World;
       const auto& map = world ? world_map : pixel_map;
       const float ppu = world ? ppu_world : 1.0f;
+      if (r.point_n > 0) {
+        glUseProgram(point.id);
+        glUniform4f(point.map, map[0], map[1], map[2], map[3]);
+        glUniform1f(point.ppu, ppu);
+        disable_attribs();
+        glBindBuffer(GL_ARRAY_BUFFER, point_vbo);
+        const std::size_t o = r.point0 * kPointFloats;
+        attrib(1, 3, kPointFloats, o + 0);
+        attrib(2, 4, kPointFloats, o + 3);
+        attrib(3, 4, kPointFloats, o + 7);
+        attrib(4, 1, kPointFloats, o + 11);
+        glDrawArrays(GL_POINTS, 0, GLsizei(r.point_n));
+      }
       if (r.circle_n > 0) {
         glUseProgram(circle.id);
         glUniform4f(circle.map, map[0], map[1], map[2], map[3]);
         glUniform1f(circle.ppu, ppu);
         disable_attribs();
-        glBindBuffer(GL_ARRAY_BUFFER, quad_vbo);
-        attrib(0, 2, 2, 0, false);
         glBindBuffer(GL_ARRAY_BUFFER, circle_vbo);
-        const std::size_t o = r.circle0 * kCircleFloats;
-        attrib(1, 3, kCircleFloats, o + 0, true);
-        attrib(2, 4, kCircleFloats, o + 3, true);
-        attrib(3, 4, kCircleFloats, o + 7, true);
-        attrib(4, 1, kCircleFloats, o + 11, true);
-        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(r.circle_n));
+        const std::size_t o = r.circle0 * 4 * kCircleFloats;
+        attrib(0, 2, kCircleFloats, o + 0);
+        attrib(1, 3, kCircleFloats, o + 2);
+        attrib(2, 4, kCircleFloats, o + 5);
+        attrib(3, 4, kCircleFloats, o + 9);
+        attrib(4, 1, kCircleFloats, o + 13);
+        glDrawElements(GL_TRIANGLES, GLsizei(6 * r.circle_n), GL_UNSIGNED_INT, nullptr);
       }
       if (r.seg_n > 0) {
         glUseProgram(segment.id);
         glUniform4f(segment.map, map[0], map[1], map[2], map[3]);
         glUniform1f(segment.ppu, ppu);
         disable_attribs();
-        glBindBuffer(GL_ARRAY_BUFFER, quad_vbo);
-        attrib(0, 2, 2, 8, false);  // the second quad: x in {0, 1}
         glBindBuffer(GL_ARRAY_BUFFER, segment_vbo);
-        const std::size_t o = r.seg0 * kSegmentFloats;
-        attrib(1, 4, kSegmentFloats, o + 0, true);
-        attrib(2, 1, kSegmentFloats, o + 4, true);
-        attrib(3, 4, kSegmentFloats, o + 5, true);
-        attrib(4, 3, kSegmentFloats, o + 9, true);
-        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, GLsizei(r.seg_n));
+        const std::size_t o = r.seg0 * 4 * kSegmentFloats;
+        attrib(0, 2, kSegmentFloats, o + 0);
+        attrib(1, 4, kSegmentFloats, o + 2);
+        attrib(2, 1, kSegmentFloats, o + 6);
+        attrib(3, 4, kSegmentFloats, o + 7);
+        attrib(4, 3, kSegmentFloats, o + 11);
+        glDrawElements(GL_TRIANGLES, GLsizei(6 * r.seg_n), GL_UNSIGNED_INT, nullptr);
       }
       if (r.tri_n > 0) {
         glUseProgram(triangle.id);
@@ -525,9 +641,9 @@ struct Renderer::Impl {
         glUniform1f(triangle.ppu, ppu);
         disable_attribs();
         glBindBuffer(GL_ARRAY_BUFFER, tri_vbo);
-        attrib(0, 2, kTriFloats, 0, false);
-        attrib(1, 4, kTriFloats, 2, false);
-        attrib(2, 3, kTriFloats, 6, false);
+        attrib(0, 2, kTriFloats, 0);
+        attrib(1, 4, kTriFloats, 2);
+        attrib(2, 3, kTriFloats, 6);
         glDrawArrays(GL_TRIANGLES, GLint(r.tri0 * 3), GLsizei(r.tri_n * 3));
       }
       for (std::size_t k = r.text_begin; k < r.text_end; ++k) {
@@ -540,16 +656,34 @@ struct Renderer::Impl {
         glUniform1i(glGetUniformLocation(text.id, "u_atlas"), 0);
         disable_attribs();
         glBindBuffer(GL_ARRAY_BUFFER, text_vbo);
-        attrib(0, 2, kTextFloats, 0, false);
-        attrib(1, 2, kTextFloats, 2, false);
-        attrib(2, 4, kTextFloats, 4, false);
+        attrib(0, 2, kTextFloats, 0);
+        attrib(1, 2, kTextFloats, 2);
+        attrib(2, 4, kTextFloats, 4);
         glDrawArrays(GL_TRIANGLES, GLint(run.vertex0), GLsizei(run.vertex_n));
       }
     }
   }
 };
 
+namespace {
+
+// llvmpipe allocates and frees its per-frame binning memory every frame; with
+// glibc's default thresholds that memory goes back to the kernel and is
+// page-faulted in again next frame (measured: ~30% of a 1080p frame's CPU
+// time). Raising the trim and mmap thresholds keeps it in the heap. This is
+// process-wide and done once, by the first Renderer.
+void keep_frame_memory_in_heap() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  });
+}
+
+}  // namespace
+
 Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>()) {
+  keep_frame_memory_in_heap();
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     throw Error("renderer: frame size " + std::to_string(width) + "x" + std::to_string(height) +
                 " out of range 1..16384");
@@ -573,6 +707,7 @@ Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>()) {
   try {
     m.make_current(width, height);
     m.circle.init(kCircleVs, kCircleFs, "circle");
+    m.point.init(kPointVs, kPointFs, "point");
     m.segment.init(kSegmentVs, kSegmentFs, "segment");
     m.triangle.init(kTriangleVs, kTriangleFs, "triangle");
     m.text.init(kTextVs, kTextFs, "text");
@@ -581,15 +716,15 @@ Renderer::Renderer(int width, int height) : impl_(std::make_unique<Impl>()) {
     throw;
   }
   glGenVertexArrays(1, &m.vao);
-  GLuint buffers[5];
-  glGenBuffers(5, buffers);
-  m.quad_vbo = buffers[0], m.circle_vbo = buffers[1], m.segment_vbo = buffers[2];
+  GLuint buffers[6];
+  glGenBuffers(6, buffers);
+  m.point_vbo = buffers[5];
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  GLfloat range[2] = {0, 0};
+  glGetFloatv(GL_POINT_SIZE_RANGE, range);
+  m.max_point_size = range[1];
+  m.index_vbo = buffers[0], m.circle_vbo = buffers[1], m.segment_vbo = buffers[2];
   m.tri_vbo = buffers[3], m.text_vbo = buffers[4];
-  // Two triangle-strip quads: corners in [-1, 1]^2 for circles, and
-  // {0, 1} x {-1, 1} for segments.
-  const float quads[16] = {-1, -1, 1, -1, -1, 1, 1, 1, 0, -1, 1, -1, 0, 1, 1, 1};
-  glBindBuffer(GL_ARRAY_BUFFER, m.quad_vbo);
-  glBufferData(GL_ARRAY_BUFFER, sizeof quads, quads, GL_STATIC_DRAW);
   glEnable(GL_BLEND);
   // Shaders output premultiplied colour.
   glBlendFunc(GL_ONE, GL_ONE_MINUS_SRC_ALPHA);

@@ -1,11 +1,18 @@
 // rubble/render/renderer.hpp — draws a Scene off-screen with OSMesa.
 //
 // The renderer owns an OSMesa context (OpenGL 3.3 core profile, Mesa's
-// llvmpipe or softpipe on the CPU). Circles are instanced quads whose fragment
-// shader computes an analytic anti-aliased edge; segments are quads with the
+// llvmpipe or softpipe on the CPU). Circles are point sprites (or, when
+// centred off-screen or larger than the largest point size, quads with the
+// circle repeated on their corners: instancing by hand, since llvmpipe runs its
+// vertex pipeline once per instance of an instanced draw); their fragment
+// shader computes an analytic anti-aliased edge. Segments are quads with the
 // distance to the segment computed per fragment (round caps, dashes); text is
 // drawn as textured quads from a FreeType glyph atlas. No depth buffer: draw
 // lists composite in order with premultiplied-alpha blending.
+//
+// The first Renderer raises glibc's malloc trim and mmap thresholds (process
+// wide, see gl_renderer.cpp): llvmpipe frees and reallocates its binning
+// memory every frame, and the page faults cost ~30% of a frame otherwise.
 #pragma once
 
 #include <memory>

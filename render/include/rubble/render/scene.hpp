@@ -3,8 +3,9 @@
 // A Scene is a canvas size, a background colour, a camera and an ordered list
 // of DrawLists. Lists are drawn in order (later lists on top); inside one list
 // circles are drawn first, then segments, then triangles, then texts, each in
-// the order they were added. Everything here is plain data, so layer and plot
-// building is unit-testable without an OpenGL context (MuJoCo's split between
+// the order they were added (circles centred outside the image or wider than
+// the GL point size limit are drawn after the list's other circles). Everything here is plain data,
+// so layer and plot building is unit-testable without an OpenGL context (MuJoCo's split between
 // mjv_updateScene and mjr_render).
 #pragma once
 

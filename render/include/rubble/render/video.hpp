@@ -18,8 +18,11 @@ namespace rubble::render {
 
 struct VideoOptions {
   std::string encoder = "libx264";  // tried first
-  std::string preset = "veryfast";  // x264 speed/size trade-off
-  int crf = 20;                     // x264 constant quality (lower = better, 18..28)
+  // x264 speed/size trade-off. ultrafast keeps render + encode of a 1080p
+  // movie near 30 frames/s on 2 cores (bench_render); "veryfast" gives ~2x
+  // smaller files for ~35% more CPU per frame.
+  std::string preset = "ultrafast";
+  int crf = 20;  // x264 constant quality (lower = better, 18..28)
 };
 
 class VideoWriter {
