@@ -83,6 +83,8 @@ TEST(RecordWriter, RoundTripsEveryDataset) {
   EXPECT_EQ(r.meta().scenario_path, meta.scenario_path);
   EXPECT_EQ(r.meta().scenario_text, meta.scenario_text);
   EXPECT_EQ(r.meta().seed, meta.seed);
+  EXPECT_FALSE(r.meta().engine_version.empty());
+  EXPECT_FALSE(r.meta().git_revision.empty());
   EXPECT_EQ(r.meta().extra, meta.extra);
   const Units& u = r.meta().units;
   EXPECT_EQ(u.l0, 7.5);

@@ -42,6 +42,10 @@ struct RecordMeta {
   // Free-form extra attributes (string key -> string value), e.g. the
   // impact description; stored as root attributes "extra.<key>".
   std::map<std::string, std::string> extra;
+  // Provenance, filled by RecordReader (the writer always stores its own
+  // build's values and ignores these).
+  std::string engine_version;
+  std::string git_revision;
 };
 
 // Optional per-frame fields, written only when the scene asks for them.

@@ -90,6 +90,8 @@ RecordReader::RecordReader(const std::string& path) : impl_(std::make_unique<Imp
   m.scenario_path = h5::read_attr_string(f, "/", "scenario_path", w);
   m.scenario_text = h5::read_attr_string(f, "/", "scenario_text", w);
   m.seed = h5::read_attr_uint(f, "/", "seed", w);
+  m.engine_version = h5::read_attr_string(f, "/", "engine_version", w);
+  m.git_revision = h5::read_attr_string(f, "/", "git_revision", w);
   m.world = io::read_world_def(f, "/", w);
   Units& u = m.units;
   u.l0 = h5::read_attr_double(f, "/", "units.l0", w);
