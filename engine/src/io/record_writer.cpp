@@ -2,11 +2,12 @@
 // frame (layout: docs/hdf5-schema.md).
 //
 // Safety: the record is written as "<path>.partial" and renamed by close();
-// each frame is flushed (H5Fflush), so a process killed even with SIGKILL
-// leaves a file holding every frame flushed before the kill. Frame datasets
-// are extended in a fixed order with /frames/time and /frames/step last, and
-// readers take the shortest extent, so a frame cut short by a kill is never
-// read half-written. An existing record is only replaced when asked to.
+// each frame is flushed (H5Fflush) and then committed by rewriting the root
+// attribute frames_flushed in place and flushing again, so a process killed
+// even with SIGKILL leaves a file holding every committed frame. Readers
+// take min(frames_flushed, every dataset's extent), so a frame cut short by
+// a kill is never read half-written. See also the chunking rule below. An
+// existing record (or .partial) is only replaced when asked to.
 #include <algorithm>
 #include <filesystem>
 #include <string>
