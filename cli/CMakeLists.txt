@@ -14,3 +14,5 @@ target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11)
 # cmd_analyze.cpp writes the /analysis group of analysis.h5 with the HDF5 C API.
 target_link_libraries(rubble PRIVATE HDF5::HDF5)
+# bench_gravity.cpp: the test aggregates (engine/src/gravity) and the -ffast-math yardstick.
+target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
