@@ -2,6 +2,9 @@
 // load -> step N equals stepping N uninterrupted (World::state_hash), for a
 // standalone file, for a record's /checkpoint and for a resumed record.
 #include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -220,6 +223,54 @@ TEST(Checkpoint, ResumeRefusesARecordWithoutCheckpointAndLeavesItAlone) {
             path + ": has no /checkpoint to resume from (the run wrote none before it stopped)");
   EXPECT_EQ(test::read_bytes(path), before);
   EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+// A child rewrites the record's checkpoint after every step; SIGKILL lands
+// at an arbitrary point, most likely inside write_checkpoint(). The
+// surviving /checkpoint must be complete: it loads (its stored hash is
+// verified) and equals the deterministic replay to its step.
+TEST(Checkpoint, SigkillWhileCheckpointingLeavesACompleteCheckpoint) {
+  const std::string path = test::temp_dir("kill") + "/record.h5";
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    close(fds[0]);
+    try {
+      World world = test::make_cluster(kSide);
+      RecordWriter rec(path, {}, world, {.contacts = true}, false);
+      for (;;) {
+        world.step();
+        if (world.step_count() % 5 == 0) rec.append_frame(world);
+        rec.write_checkpoint(world);
+        const char byte = 1;
+        if (write(fds[1], &byte, 1) != 1) _exit(3);
+      }
+    } catch (...) {
+      _exit(2);
+    }
+  }
+  close(fds[1]);
+  int done = 0;
+  char byte = 0;
+  while (done < 12 && read(fds[0], &byte, 1) == 1) ++done;
+  ASSERT_EQ(done, 12) << "the writer child died early";
+  usleep(2000);
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  while (read(fds[0], &byte, 1) == 1) ++done;
+  close(fds[0]);
+
+  RecordReader r(path + ".partial");
+  ASSERT_TRUE(r.has_checkpoint());
+  World loaded = r.load_checkpoint(0);
+  EXPECT_GE(loaded.step_count(), done);
+  World replay = test::make_cluster(kSide);
+  replay.step(static_cast<int>(loaded.step_count()));
+  EXPECT_EQ(loaded.state_hash(), replay.state_hash());
 }
 
 TEST(Checkpoint, AFinishedRecordCanBeResumedAndExtended) {
