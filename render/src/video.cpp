@@ -5,6 +5,7 @@ extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
+#include <libavutil/log.h>
 #include <libavutil/opt.h>
 #include <libswscale/swscale.h>
 }
@@ -109,6 +110,9 @@ void VideoWriter::open(const std::string& path, int width, int height, int fps,
   // yuv420p subsamples 2x2: the encoded size is even.
   const int ew = width & ~1, eh = height & ~1;
 
+  // FFmpeg logs encoder statistics and muxer passes at info level on stderr;
+  // keep warnings and errors only, unless the program chose a level itself.
+  if (av_log_get_level() == AV_LOG_INFO) av_log_set_level(AV_LOG_WARNING);
   int rc = avformat_alloc_output_context2(&m.format, nullptr, "mp4", path.c_str());
   if (rc < 0 || !m.format) m.fail("cannot create an MP4 container", rc);
 
