@@ -7,7 +7,7 @@
 //
 // The aggregate is make_test_aggregate(): N bi-disperse spheres (d = 5 /
 // 10 m, equal numbers, rho = 3400) packed at filling 0.77 in a disk. Each
-// time is the minimum over repetitions (at least 3 and 0.3 s of work), the
+// time is the minimum over repetitions (at least 5 and 0.5 s of work), the
 // usual estimator on a shared machine. The tree's error is the relative
 // force error per particle against direct summation,
 // |a_tree - a_direct| / |a_direct|: median, 99th percentile, max.
@@ -40,7 +40,7 @@ struct Options {
 
 constexpr double kThetas[] = {0.3, 0.5, 0.7, 1.0};
 
-// Minimum wall time (s) of fn() over at least 3 runs and 0.3 s in total
+// Minimum wall time (s) of fn() over at least 5 runs and 0.5 s in total
 // (a single run when one takes longer than 1 s).
 template <class Fn>
 double time_min(Fn&& fn) {
@@ -52,7 +52,7 @@ double time_min(Fn&& fn) {
     const double t = std::chrono::duration<double>(clock::now() - t0).count();
     best = std::min(best, t);
     total += t;
-    if ((rep >= 2 && total >= 0.3) || t > 1.0) break;
+    if ((rep >= 4 && total >= 0.5) || t > 1.0) break;
   }
   return best;
 }

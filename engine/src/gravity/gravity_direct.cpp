@@ -28,10 +28,21 @@ void gravity_direct(const GravityInput& in, std::span<double> ax, std::span<doub
   const double* m = in.mass.data();
   const double* r = in.radius.data();
   // Rows are independent; a static schedule only decides who computes them.
-  const auto rows = static_cast<long>(n);
+  // Rows go in blocks of kBlock (one pass over the sources per block); the
+  // last rows singly: identical results either way.
+  constexpr std::size_t kBlock = 4;
+  const auto blocks = static_cast<long>(n / kBlock);
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
-  for (long li = 0; li < rows; ++li) {
-    const auto i = static_cast<std::size_t>(li);
+  for (long lb = 0; lb < blocks; ++lb) {
+    const std::size_t i = static_cast<std::size_t>(lb) * kBlock;
+    double sx[kBlock] = {}, sy[kBlock] = {};
+    gravity_detail::accumulate_pairs_block<kBlock>(x + i, y + i, r + i, x, y, m, r, n, sx, sy);
+    for (std::size_t b = 0; b < kBlock; ++b) {
+      ax[i + b] = g * sx[b];
+      ay[i + b] = g * sy[b];
+    }
+  }
+  for (std::size_t i = n / kBlock * kBlock; i < n; ++i) {
     double sx = 0, sy = 0;
     accumulate_pairs(x[i], y[i], r[i], x, y, m, r, n, sx, sy);
     ax[i] = g * sx;

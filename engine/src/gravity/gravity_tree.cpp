@@ -115,6 +115,14 @@ struct Node {
   double xmin = 0, xmax = 0, ymin = 0, ymax = 0, rmax = 0;
 };
 
+// What the traversal reads of every node it visits, apart from the rest so
+// that a walk touches 48 bytes per node (the moments are read only for
+// accepted cells).
+struct NodeHot {
+  double cx, cy, open, reach;
+  std::uint32_t begin, end, first_child, n_children;
+};
+
 // The multipole terms of the 3D potential of a flat cell at a point of its
 // plane. With d the vector from the centre of mass to the target (complex
 // z, r = |z|) and psi the in-plane angle between d and w, the Legendre
@@ -273,6 +281,7 @@ struct GravityTree::Impl {
   std::vector<double> sx, sy, sm, sr;
   // Nodes (2 capacity), leaves in Morton order.
   std::vector<Node> nodes;
+  std::vector<NodeHot> hot;  // traversal copy of nodes (2 capacity)
   std::vector<std::uint32_t> leaves;
   std::uint32_t node_count = 0, leaf_count = 0;
   // Interaction lists, one per thread.
@@ -286,6 +295,7 @@ struct GravityTree::Impl {
     counts.resize(kRadixSize);
     for (auto* v : {&sx, &sy, &sm, &sr}) v->resize(n);
     nodes.resize(2 * n);
+    hot.resize(2 * n);
     leaves.resize(n);
     for (auto& s : scratch) s.resize(n, 2 * n);
   }
@@ -519,23 +529,28 @@ std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, 
 // with the exact pair law. Children are visited in Morton order.
 void GravityTree::Impl::walk(std::uint32_t group, Scratch& s, std::size_t& n_particles,
                              std::size_t& n_cells) const {
-  const Node& g = nodes[group];
+  // The group's box in locals: the list stores below could alias it.
+  const double gx0 = nodes[group].xmin, gx1 = nodes[group].xmax;
+  const double gy0 = nodes[group].ymin, gy1 = nodes[group].ymax;
+  const double grmax = nodes[group].rmax;
   std::uint32_t stack[kStackSize];
   int top = 0;
   stack[top++] = 0;
   n_particles = 0;
   n_cells = 0;
   while (top > 0) {
-    const Node& c = nodes[stack[--top]];
-    const double dx = std::max({g.xmin - c.cx, 0.0, c.cx - g.xmax});
-    const double dy = std::max({g.ymin - c.cy, 0.0, c.cy - g.ymax});
+    const std::uint32_t id = stack[--top];
+    const NodeHot& c = hot[id];
+    const double dx = std::max({gx0 - c.cx, 0.0, c.cx - gx1});
+    const double dy = std::max({gy0 - c.cy, 0.0, c.cy - gy1});
     const double d2 = dx * dx + dy * dy;
-    const double need = std::max(c.open, c.reach + g.rmax);
+    const double need = std::max(c.open, c.reach + grmax);
     if (d2 > need * need) {
       s.cell[0][n_cells] = c.cx;
       s.cell[1][n_cells] = c.cy;
+      const Complex* node_mu = nodes[id].mu;
       for (int t = 0; t < 8; ++t) {
-        const Complex& mu = c.mu[kTerms[t].moment];
+        const Complex& mu = node_mu[kTerms[t].moment];
         s.cell[kTermFields[t].re][n_cells] = mu.re;
         if (kTermFields[t].im >= 0) s.cell[kTermFields[t].im][n_cells] = mu.im;
       }
@@ -646,6 +661,10 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   t.leaf_count = 0;
   t.node_count = 1;
   t.build(0, 0, static_cast<std::uint32_t>(n), 0, theta);
+  for (std::uint32_t k = 0; k < t.node_count; ++k) {
+    const Node& nd = t.nodes[k];
+    t.hot[k] = {nd.cx, nd.cy, nd.open, nd.reach, nd.begin, nd.end, nd.first_child, nd.n_children};
+  }
 
   const double g = in.gravitational_constant;
   switch (t.expansion_order) {

@@ -62,4 +62,41 @@ inline void accumulate_pairs(double xi, double yi, double ri, const double* x, c
   sy += combine_lanes(ay);
 }
 
+// accumulate_pairs for B targets at once: every source is loaded once per
+// B targets (at large N the single-target loop is limited by cache
+// bandwidth, not arithmetic). Each target's lanes see the same operations
+// in the same order as in accumulate_pairs, so the results are bitwise
+// identical to B separate calls.
+template <std::size_t B>
+inline void accumulate_pairs_block(const double* xi, const double* yi, const double* ri,
+                                   const double* x, const double* y, const double* m,
+                                   const double* r, std::size_t n, double* sx, double* sy) {
+  double ax[B][kLanes] = {}, ay[B][kLanes] = {};
+  std::size_t j = 0;
+  for (; j + kLanes <= n; j += kLanes) {
+#pragma omp simd
+    for (std::size_t k = 0; k < kLanes; ++k) {
+      const double xj = x[j + k], yj = y[j + k], mj = m[j + k], rj = r[j + k];
+      for (std::size_t b = 0; b < B; ++b) {
+        const double dx = xj - xi[b], dy = yj - yi[b];
+        const double f = mj / pair_cube(dx, dy, ri[b] + rj);
+        ax[b][k] += f * dx;
+        ay[b][k] += f * dy;
+      }
+    }
+  }
+  for (std::size_t k = 0; j < n; ++j, ++k) {
+    for (std::size_t b = 0; b < B; ++b) {
+      const double dx = x[j] - xi[b], dy = y[j] - yi[b];
+      const double f = m[j] / pair_cube(dx, dy, ri[b] + r[j]);
+      ax[b][k] += f * dx;
+      ay[b][k] += f * dy;
+    }
+  }
+  for (std::size_t b = 0; b < B; ++b) {
+    sx[b] += combine_lanes(ax[b]);
+    sy[b] += combine_lanes(ay[b]);
+  }
+}
+
 }  // namespace rubble::gravity_detail
