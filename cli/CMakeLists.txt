@@ -9,7 +9,8 @@ add_executable(rubble
   cmd_bench.cpp
   bench_gravity.cpp
   cmd_reproduce.cpp
-  progress.cpp)
+  progress.cpp
+  record_render.cpp)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11)
 # cmd_analyze.cpp writes the /analysis group of analysis.h5 with the HDF5 C API.

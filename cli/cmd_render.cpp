@@ -1,12 +1,95 @@
-// cmd_render.cpp — `rubble render` (not yet available).
+// cmd_render.cpp — `rubble render`: frames and movies from a record alone.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+
 #include "commands.hpp"
+#include "progress.hpp"
+#include "record_render.hpp"
 #include "rubble/error.hpp"
+#include "rubble/render/layers.hpp"
 
 namespace rubble::cli {
 
+namespace {
+
+std::vector<int> parse_frames(const std::string& text) {
+  // "0,5,10" or "0-20" or "all" (empty result = all)
+  std::vector<int> out;
+  if (text.empty() || text == "all") return out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    const auto dash = item.find('-');
+    try {
+      if (dash != std::string::npos && dash > 0) {
+        const int a = std::stoi(item.substr(0, dash)), b = std::stoi(item.substr(dash + 1));
+        for (int k = a; k <= b; ++k) out.push_back(k);
+      } else {
+        out.push_back(std::stoi(item));
+      }
+    } catch (const std::exception&) {
+      throw Error("--frames " + text + ": expected e.g. 0,5,10 or 0-20 or all");
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 void add_render_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("render", "(not yet available)");
-  cmd->callback([] { throw Error("'rubble render' is not available in this build yet"); });
+  auto* cmd = app.add_subcommand(
+      "render", "Render frames (PNG) and a movie (MP4) from a record, without re-simulating");
+  cmd->footer("Layers (composited in the order given):\n" + render::layer_help());
+  struct Options {
+    std::string record, out, layers = "stress0,speed", frames, size = "1920x1080", name = "frames";
+    std::vector<double> taus;
+    bool no_movie = false, no_png = false;
+    int fps = 30;
+    double u_threshold = 0.01;
+  };
+  auto opt = std::make_shared<Options>();
+  cmd->add_option("record", opt->record, "Record file (.h5)")->required();
+  cmd->add_option("--layers", opt->layers, "Comma-separated layer list")->capture_default_str();
+  cmd->add_option("--frames", opt->frames, "Frame indices: 0,5,10 or 0-20 or all (default)");
+  cmd->add_option("--taus", opt->taus, "Frames nearest these tau values");
+  cmd->add_option("--out", opt->out, "Output folder (default: the record's folder)");
+  cmd->add_option("--size", opt->size, "Image size WxH")->capture_default_str();
+  cmd->add_option("--name", opt->name, "Output stem: NAME_NNNN.png, NAME.mp4")
+      ->capture_default_str();
+  cmd->add_option("--fps", opt->fps, "Movie frame rate")->capture_default_str();
+  cmd->add_option("--u-threshold", opt->u_threshold, "Speed layer: transparent below (v0 units)")
+      ->capture_default_str();
+  cmd->add_flag("--no-movie", opt->no_movie, "Write PNG frames only");
+  cmd->add_flag("--no-png", opt->no_png, "Write the movie only");
+  cmd->callback([opt] {
+    RenderJob job;
+    job.name = opt->name;
+    job.layers = render::parse_layer_list(opt->layers);
+    job.frames = parse_frames(opt->frames);
+    job.taus = opt->taus;
+    job.movie = !opt->no_movie;
+    job.png = !opt->no_png;
+    job.fps = opt->fps;
+    job.u_threshold = opt->u_threshold;
+    if (std::sscanf(opt->size.c_str(), "%dx%d", &job.width, &job.height) != 2 || job.width < 16 ||
+        job.height < 16 || job.width > 8192 || job.height > 8192) {
+      throw Error("--size " + opt->size + ": expected WxH, e.g. 1920x1080");
+    }
+    if (!std::filesystem::exists(opt->record)) throw Error(opt->record + ": no such file");
+    const std::string dir =
+        opt->out.empty() ? std::filesystem::path(opt->record).parent_path().string() : opt->out;
+    Progress progress("render", 0);
+    const RenderOutputs o =
+        render_record(opt->record, job, dir.empty() ? "." : dir, [&](int k, int total) {
+          progress.update(k, 0, std::to_string(k) + "/" + std::to_string(total));
+        });
+    std::fprintf(stderr, "render: %d frames in %.1f s\n", o.frames, o.seconds);
+    if (!o.pngs.empty())
+      std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
+    if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());
+  });
 }
 
 }  // namespace rubble::cli

@@ -62,7 +62,11 @@ target_link_libraries(rubble_analysis PUBLIC rubble_core PRIVATE rubble_options 
 
 # Scenarios: TOML scene files, size distributions, formation, impacts.
 add_library(rubble_scenario STATIC
-  src/scenario/scenario.cpp)
+  src/scenario/scenario.cpp
+  src/scenario/distributions.cpp
+  src/scenario/formation.cpp
+  src/scenario/impact.cpp
+  src/scenario/runner.cpp)
 target_include_directories(rubble_scenario PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -183,6 +183,11 @@ void World::set_threads(int threads) {
   for (auto& c : w.chunk_contacts) c.resize(6 * static_cast<std::size_t>(w.def.capacity));
 }
 
+void World::reset_clock() {
+  impl_->time = 0;
+  impl_->step_count = 0;
+}
+
 // --- the step's stages ------------------------------------------------------
 
 void World::Impl::update_broadphase() {
@@ -451,6 +456,17 @@ Energies World::energies() const {
       e.gravitational -= w.mass[s] * (w.def.effects.uniform_gravity[0] * w.x[s] +
                                       w.def.effects.uniform_gravity[1] * w.y[s]);
     }
+  }
+  return e;
+}
+
+double World::kinetic_energy() const {
+  const Impl& w = *impl_;
+  double e = 0;
+  for (int k = 0; k < w.n; ++k) {
+    const auto s = static_cast<std::size_t>(k);
+    e += 0.5 * w.mass[s] * (w.vx[s] * w.vx[s] + w.vy[s] * w.vy[s]) +
+         0.5 * w.inertia[s] * w.omega[s] * w.omega[s];
   }
   return e;
 }

@@ -151,7 +151,10 @@ class World {
   StateView state() const;
   // Contacts touching after the last step, sorted by (i, j), i < j.
   std::span<const Contact> contacts() const;
+  // All energies; the gravitational part is an O(N^2) sum (diagnostics).
   Energies energies() const;
+  // Translational + rotational kinetic energy (J), O(N).
+  double kinetic_energy() const;
   const Counters& counters() const;
   const StageTimes& stage_times() const;
   void reset_counters();
@@ -162,6 +165,9 @@ class World {
   void set_material(const Material& material);
   void set_dt(double dt);
   void set_threads(int threads);
+  // Restarts the clock: time() = 0 and step_count() = 0 (e.g. at an impact,
+  // so that frames count from it). The state is unchanged.
+  void reset_clock();
 
   // 64-bit FNV-1a hash over the bits of the complete dynamic state
   // (positions, velocities, angles, angular velocities, forces, contact

@@ -1,0 +1,70 @@
+// rubble/runner.hpp — running a scenario end to end into an HDF5 record:
+// the library behind `rubble run` (and `rubble reproduce`).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "rubble/aggregate.hpp"
+#include "rubble/scenario.hpp"
+#include "rubble/units.hpp"
+#include "rubble/world.hpp"
+
+namespace rubble {
+
+struct RunOptions {
+  std::string out_dir;          // writes out_dir/record.h5 and out_dir/record.xmf
+  bool overwrite = false;       // replace an existing record
+  int threads = 0;              // 0: the scenario's, else all cores
+  std::string resume;           // continue this record from its last checkpoint
+  std::int64_t max_steps = -1;  // stop early after this many steps (testing), -1 = all
+  // Called about every 0.1 s of wall time with (step, total, simulated s).
+  std::function<void(std::int64_t, std::int64_t, double)> progress;
+  std::function<void(const std::string&)> log;  // human-readable notes/warnings
+};
+
+// What the run decided before stepping (also printed by --explain).
+struct RunPlan {
+  double dt = 0;
+  std::string dt_source;           // e.g. "dt_t0 = 2.66e-06 (paper)"
+  double steps_per_collision = 0;  // Hertz time of the lightest pair at the impact speed / dt
+  std::int64_t total_steps = 0;
+  Units units{};
+  ImpactPlan impact{};
+  bool has_impact = false;
+  bool compute_stress = false;  // stress tensors at output frames
+  int threads = 1;
+  std::string aggregate;  // where the particles came from
+};
+
+struct RunResult {
+  RunPlan plan;
+  std::string record_path, xmf_path;
+  std::int64_t steps = 0;
+  double wall_seconds = 0;
+  std::uint64_t state_hash = 0;
+};
+
+// The initial world of a scenario: its aggregate file, or formed from its
+// distribution (reporting through log). The scenario's material (if its
+// [material] table is present), effects and thread count are applied.
+World initial_world(const Scenario& scenario, int threads,
+                    const std::function<void(const std::string&)>& log = {});
+
+// Decides dt, units, impact and step count for a world (no stepping).
+RunPlan plan_run(const Scenario& scenario, const World& world, int threads);
+
+// Runs the scenario: builds (or resumes) the world, applies the impact,
+// steps, writes frames at the output cadence and checkpoints, closes the
+// record (rename) and writes the XDMF sidecar. Throws rubble::Error before
+// touching anything if the record exists and !overwrite.
+RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+// Per-particle stress tensors (N x 4, SI) and coordination numbers of the
+// world's current state (quadron areas + paper eq. 3).
+void frame_stress(const World& world, std::vector<double>& stress,
+                  std::vector<std::int32_t>& coordination);
+
+}  // namespace rubble

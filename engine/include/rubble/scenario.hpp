@@ -1,0 +1,121 @@
+// rubble/scenario.hpp — scenario files (TOML): everything about a run in one
+// readable file. Every key, unit, default and range: scenarios/README.md.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rubble/world.hpp"
+
+namespace rubble {
+
+// Where the particles come from.
+struct ParticleSpec {
+  std::string aggregate;     // a formed aggregate (.h5), resolved to an absolute path; or
+  std::string distribution;  // "bidisperse" | "powerlaw" (generated, then formed)
+  int count = 0;             // particles to generate
+  std::vector<double> diameters{5.0, 10.0};  // bidisperse (m), equal numbers
+  double d_min = 5.0, d_max = 10.0;          // powerlaw range (m)
+  double exponent = 3.0;                     // P(>d) ~ d^-exponent
+  double total_mass = 0;         // powerlaw: generate up to this mass (kg), 0 = use count
+  std::vector<double> boulders;  // surface boulders added after formation (m)
+};
+
+// Formation by gravitational collapse (paper Sec. 3.1).
+struct FormationSpec {
+  int nucleus = 4;                    // particles of the nucleus at the origin
+  double nucleus_diameter = 0;        // (m), 0 = the largest generated diameter
+  double annulus_inner = 0;           // (m), 0 = 3 nucleus diameters
+  double initial_fill = 0.45;         // area fraction of the annulus filled at start
+  double viscous_damping = 0;         // c (1/s), 0 = 1/free-fall time
+  double soft_modulus_factor = 1e-5;  // collapse at E*factor, then relax at E (1 = off)
+  double steps_per_collision = 30;    // dt = Hertz time / this (at the infall speed)
+  double ke_threshold = 1e-6;         // static: KE < this * |initial potential energy|
+  int stable_steps = 2000;            // ... and the contact network unchanged this long
+  double max_time = 0;                // (s) safety cap, 0 = 200 free-fall times
+};
+
+// What the impact hits, how and how hard (paper Sec. 3.1-3.3).
+struct ImpactSpec {
+  bool enabled = false;
+  std::string target = "surface";    // "id" | "surface" | "boulder" | "interior"
+  int id = -1;                       // target = "id"
+  double polar_angle_deg = 0;        // target = "surface": nearest this polar angle (from +x, CCW)
+  double boulder_diameter = 0;       // target = "boulder" (m)
+  double point[2] = {0, 0};          // target = "interior": nearest this point (m, from the COM)
+  std::string direction = "center";  // "center" | "angle" | "chain"
+  double angle_deg = 0;              // "angle": absolute; "chain": from the local chain, CCW
+  double u_impact = 0;               // magnitude in v0 units ...
+  double speed = 0;                  // ... or in m/s (exactly one of the two)
+};
+
+// How long and how finely to run.
+struct RunSpec {
+  double duration_t0 = 0;        // (t0 units) ...
+  double duration_s = 0;         // ... or seconds (exactly one)
+  double dt_t0 = 0;              // dt in t0 units (the paper: 2.66e-6), or
+  double dt_s = 0;               // dt in seconds, or
+  double dt_hertz_fraction = 0;  // dt = this * Hertz time of the lightest pair at the impact speed
+  int threads = 0;               // 0 = all cores
+};
+
+// Output cadence and optional fields.
+struct OutputSpec {
+  int every_steps = 50;            // frame cadence (steps)
+  int checkpoint_every_steps = 0;  // 0 = only at the end
+  bool contacts = true, stress = true, coordination = true;
+};
+
+// Analysis parameters.
+struct AnalysisSpec {
+  double alpha = 0.01;          // u_th = alpha * u_impact (D(tau))
+  double chain_fraction = 0.5;  // force chains: |Tr(sigma0)| above this quantile (median)
+  double eta_s1 = 0.5;          // eta: S1 = top 50% of pre-impact |Tr|
+  double eta_s2 = 0.3;          // eta: S2 = top 30% of dynamic shear
+  int window_steps = 50;        // u_w(tau): T in steps
+};
+
+// One requested rendering (a [[render]] table).
+struct RenderSpec {
+  std::string name;                 // output stem: <name>_NNNN.png, <name>.mp4
+  std::vector<std::string> layers;  // layer names (rubble render --help)
+  std::vector<double> taus;         // frames nearest these tau; empty = every frame
+  bool movie = true;                // also an MP4 of the frames
+  bool png = true;                  // write PNG frames
+  int width = 1920, height = 1080;
+  int fps = 30;
+  double u_threshold = 0.01;                       // speed layer: transparent below (v0 units)
+  std::vector<double> stress0_range{-100.0, 0.0};  // gray scale range of Tr(sigma0)
+};
+
+struct Scenario {
+  std::string path;  // the file read
+  std::string text;  // its full text (recorded in the HDF5 file)
+  std::string name;  // [scenario] name, default: file stem
+  std::string description;
+  std::uint64_t seed = 1;
+  ParticleSpec particles;
+  Material material;
+  bool material_given = false;  // the file has a [material] table
+  Effects effects;              // with per-kind defaults (see README)
+  FormationSpec formation;
+  ImpactSpec impact;
+  RunSpec run;
+  OutputSpec output;
+  AnalysisSpec analysis;
+  std::vector<RenderSpec> renders;
+};
+
+// Reads and validates a scenario. Throws rubble::Error "FILE:LINE: [table]
+// key: reason" for malformed TOML, unknown keys, wrong types, out-of-range
+// values and missing referenced files.
+Scenario load_scenario(const std::string& path);
+// The same from text (path is used in messages and to resolve files).
+Scenario parse_scenario(const std::string& text, const std::string& path);
+
+// Layer names known to the renderer, checked by the parser.
+const std::vector<std::string>& known_layer_names();
+
+}  // namespace rubble

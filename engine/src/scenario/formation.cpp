@@ -1,0 +1,325 @@
+// formation.cpp — aggregates by gravitational collapse (paper Sec. 3.1).
+//
+// Phases, each run until static (KE < ke_threshold * |U_initial| and the
+// contact network unchanged for stable_steps):
+//   1. collapse: nucleus + annulus fall together under self-gravity with
+//      viscous drag, at a softened modulus E*soft_modulus_factor so that dt
+//      can be larger (the Hertz time grows as E^(-2/5));
+//   2. stiffen: the modulus raised to its true value in steps of sqrt(10),
+//      40 collision times each with a drag that damps the released
+//      vibrations; then relax at the true modulus and dt until static;
+//   3. boulders (if any): released at rest one aggregate diameter above the
+//      surface, settled the same way;
+//   4. static check: drag off, the criterion must hold again.
+// Speed-ups change only how fast the packing is reached; the final packing
+// is always relaxed with the true parameters.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "rubble/aggregate.hpp"
+#include "rubble/error.hpp"
+
+namespace rubble {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// Hash of the contact network (the sorted (i, j) list).
+std::uint64_t network_hash(std::span<const Contact> contacts) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const Contact& c : contacts) {
+    h = (h ^ static_cast<std::uint64_t>(c.i)) * 1099511628211ull;
+    h = (h ^ static_cast<std::uint64_t>(c.j)) * 1099511628211ull;
+  }
+  return h ^ contacts.size();
+}
+
+double kinetic(const World& w) {
+  return w.kinetic_energy();
+}
+
+// Places disks of the given diameters without overlap, uniformly in the
+// annulus r_in <= |x| <= r_out (largest first, so they fit), using a cell
+// list for the overlap test. Grows r_out by 2% after many failures.
+void place_in_annulus(std::vector<double>& px, std::vector<double>& py,
+                      const std::vector<double>& diam, std::size_t first, double r_in, double r_out,
+                      Random& rng) {
+  const double cell = *std::max_element(diam.begin(), diam.end());
+  std::vector<std::size_t> order(diam.size() - first);
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = first + k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return diam[a] > diam[b]; });
+  // Cell list over [-R, R]^2, rebuilt when r_out grows.
+  std::vector<std::vector<std::size_t>> grid;
+  int side = 0;
+  double half = 0;
+  std::size_t placed = 0;
+  auto insert = [&](std::size_t id) {
+    const int gx = static_cast<int>((px[id] + half) / cell);
+    const int gy = static_cast<int>((py[id] + half) / cell);
+    grid[static_cast<std::size_t>(gy * side + gx)].push_back(id);
+  };
+  auto regrid = [&] {
+    half = r_out + cell;
+    side = static_cast<int>(std::ceil(2 * half / cell)) + 1;
+    grid.assign(static_cast<std::size_t>(side) * static_cast<std::size_t>(side), {});
+    for (std::size_t k = 0; k < first; ++k) insert(k);
+    for (std::size_t q = 0; q < placed; ++q) insert(order[q]);
+  };
+  regrid();
+  for (std::size_t id : order) {
+    const double r = 0.5 * diam[id];
+    int failures = 0;
+    while (true) {
+      const double rad = std::sqrt(r_in * r_in + rng.uniform() * (r_out * r_out - r_in * r_in));
+      const double ang = 2 * kPi * rng.uniform();
+      const double x = rad * std::cos(ang), y = rad * std::sin(ang);
+      const int gx = static_cast<int>((x + half) / cell), gy = static_cast<int>((y + half) / cell);
+      bool free = true;
+      for (int yy = std::max(gy - 1, 0); yy <= std::min(gy + 1, side - 1) && free; ++yy) {
+        for (int xx = std::max(gx - 1, 0); xx <= std::min(gx + 1, side - 1) && free; ++xx) {
+          for (std::size_t o : grid[static_cast<std::size_t>(yy * side + xx)]) {
+            const double s = r + 0.5 * diam[o];
+            if ((px[o] - x) * (px[o] - x) + (py[o] - y) * (py[o] - y) < s * s) {
+              free = false;
+              break;
+            }
+          }
+        }
+      }
+      if (free) {
+        px[id] = x;
+        py[id] = y;
+        insert(id);
+        ++placed;
+        break;
+      }
+      if (++failures > 2000) {
+        r_out *= 1.02;
+        failures = 0;
+        regrid();
+      }
+    }
+  }
+}
+
+struct PhaseLimits {
+  double ke_threshold;
+  int stable_steps;
+  double max_time;
+};
+
+// Steps until static; returns the steps taken.
+std::int64_t settle(World& w, const std::string& phase, double u0, const PhaseLimits& lim,
+                    const std::function<void(const FormationStatus&)>& progress,
+                    FormationReport& report) {
+  std::uint64_t net = network_hash(w.contacts());
+  std::int64_t stable = 0, steps = 0;
+  const double t_start = w.time();
+  FormationStatus st;
+  st.phase = phase;
+  while (true) {
+    w.step();
+    ++steps;
+    const std::uint64_t h = network_hash(w.contacts());
+    stable = h == net ? stable + 1 : 0;
+    net = h;
+    // KE is cheap (O(N)); checking it every 10 steps is plenty.
+    if (steps % 10 == 0 || stable >= lim.stable_steps) {
+      const double ratio = kinetic(w) / u0;
+      st.step = steps;
+      st.time = w.time() - t_start;
+      st.ke_ratio = ratio;
+      st.stable_for = stable;
+      st.contacts = static_cast<int>(w.contacts().size());
+      if (progress && steps % 200 == 0) progress(st);
+      if (ratio < lim.ke_threshold && stable >= lim.stable_steps) break;
+      if (w.time() - t_start > lim.max_time) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "%s: stopped at the time limit %.3g s (KE/|U0| = %.2e, network stable for "
+                      "%lld steps)",
+                      phase.c_str(), lim.max_time, ratio, static_cast<long long>(stable));
+        report.log.push_back(buf);
+        return steps;
+      }
+    }
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%s: static after %lld steps (%.4g s simulated), KE/|U0| = %.2e, %d contacts",
+                phase.c_str(), static_cast<long long>(steps), w.time() - t_start, st.ke_ratio,
+                st.contacts);
+  report.log.push_back(buf);
+  report.final_ke_ratio = st.ke_ratio;
+  return steps;
+}
+
+// Runs the collapse at the soft modulus, the stiffening and the final
+// relaxation at the true modulus (phases 1-2 above).
+void collapse_and_stiffen(World& w, const std::string& prefix, const Material& soft,
+                          const Material& mat, const FormationSpec& f, double drag, double d_min,
+                          double v_fall, double u0, const PhaseLimits& lim,
+                          const std::function<void(const FormationStatus&)>& progress,
+                          FormationReport& report) {
+  w.set_material(soft);
+  w.set_dt(propose_dt(soft, 0.5 * d_min, v_fall, f.steps_per_collision));
+  Effects e0 = w.def().effects;
+  e0.viscous_damping = drag;
+  w.set_effects(e0);
+  // Collapse at the soft modulus until the infall is over: KE a hundred
+  // times above the final threshold is enough, the stiffening below settles
+  // the rest.
+  if (f.soft_modulus_factor < 1) {
+    PhaseLimits coarse = lim;
+    coarse.ke_threshold = 100 * lim.ke_threshold;
+    coarse.stable_steps = std::max(1, lim.stable_steps / 10);
+    report.steps += settle(w, prefix + "collapse (soft)", u0, coarse, progress, report);
+  }
+  // Stiffen to the true modulus in steps of sqrt(10): a jump straight from
+  // the soft modulus would release k times the stored elastic energy at once
+  // (k = 1/soft_modulus_factor) and blow the packing apart. Each stage runs
+  // 40 collision times with a drag of 1/20 per collision time, which damps
+  // the released vibrations; the step follows each stage's Hertz time.
+  double factor = f.soft_modulus_factor;
+  int stage = 0;
+  while (factor < 1) {
+    factor = std::min(1.0, factor * std::sqrt(10.0));
+    Material m = mat;
+    m.youngs_modulus *= factor;
+    w.set_material(m);
+    const double dt = propose_dt(m, 0.5 * d_min, v_fall, f.steps_per_collision);
+    w.set_dt(dt);
+    Effects e = w.def().effects;
+    e.viscous_damping = std::max(drag, 0.05 / (dt * f.steps_per_collision));
+    w.set_effects(e);
+    const int steps = static_cast<int>(40 * f.steps_per_collision);
+    w.step(steps);
+    report.steps += steps;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%sstiffen %d: E x %.3g, %d steps, KE/|U0| = %.2e",
+                  prefix.c_str(), ++stage, factor, steps, kinetic(w) / u0);
+    report.log.push_back(buf);
+  }
+  // Final relaxation at the true modulus and dt, with the stiffening drag,
+  // until the static criterion holds.
+  w.set_material(mat);
+  w.set_dt(propose_dt(mat, 0.5 * d_min, v_fall, f.steps_per_collision));
+  report.steps += settle(w, prefix + (f.soft_modulus_factor < 1 ? "relax" : "collapse"), u0, lim,
+                         progress, report);
+}
+
+}  // namespace
+
+World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
+                     const std::function<void(const FormationStatus&)>& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const FormationSpec& f = sc.formation;
+  const Material& mat = sc.material;
+  Random rng(sc.seed * 0x2545f4914f6cdd1dull + 17);
+  std::vector<double> diam = generate_diameters(sc.particles, mat, sc.seed);
+  const std::size_t n = diam.size();
+  if (n < static_cast<std::size_t>(f.nucleus) + 4) throw Error("formation: too few particles");
+
+  // Nucleus: the first `nucleus` particles, of the largest diameter, on a
+  // ring of touching disks at the origin (4 -> a 2x2 square).
+  const double d_max = *std::max_element(diam.begin(), diam.end());
+  const double d_min = *std::min_element(diam.begin(), diam.end());
+  const double dn = f.nucleus_diameter > 0 ? f.nucleus_diameter : d_max;
+  std::vector<double> px(n, 0), py(n, 0);
+  const int nn = f.nucleus;
+  if (nn > 0) {
+    // Move nucleus-sized particles to the front (keeping the seeded order).
+    std::stable_partition(diam.begin(), diam.end(), [dn](double d) { return d == dn; });
+    const double ring = nn == 1 ? 0 : 0.5 * dn / std::sin(kPi / nn);
+    for (int k = 0; k < nn; ++k) {
+      diam[static_cast<std::size_t>(k)] = dn;
+      px[static_cast<std::size_t>(k)] = ring * std::cos(2 * kPi * (k + 0.5) / nn);
+      py[static_cast<std::size_t>(k)] = ring * std::sin(2 * kPi * (k + 0.5) / nn);
+    }
+  }
+  double area = 0, mass = 0;
+  for (double d : diam) {
+    area += kPi * 0.25 * d * d;
+    mass += sphere_mass(mat, 0.5 * d);
+  }
+  const double r_in = f.annulus_inner > 0 ? f.annulus_inner : 3 * dn;
+  const double r_out = std::sqrt(r_in * r_in + area / (kPi * f.initial_fill));
+  place_in_annulus(px, py, diam, static_cast<std::size_t>(nn), r_in, r_out, rng);
+
+  // Collapse time scale and infall speed of the outer edge.
+  const double G = kGravitationalConstant;
+  const double t_ff = std::sqrt(r_out * r_out * r_out / (G * mass));
+  const double v_fall = std::sqrt(2 * G * mass * (1 / r_in - 1 / r_out));
+  const double drag = f.viscous_damping > 0 ? f.viscous_damping : 1.0 / t_ff;
+
+  Material soft = mat;
+  soft.youngs_modulus *= f.soft_modulus_factor;
+  WorldDef def = default_world_def();
+  def.capacity = static_cast<int>(n + sc.particles.boulders.size());
+  def.material = soft;
+  def.threads = threads;
+  def.effects = sc.effects;
+  def.effects.gravity = GravityMode::self;
+  def.effects.viscous_damping = drag;
+  def.dt = propose_dt(soft, 0.5 * d_min, v_fall, f.steps_per_collision);
+  World w(def);
+  for (std::size_t k = 0; k < n; ++k) {
+    w.add_particle({.x = px[k], .y = py[k], .radius = 0.5 * diam[k]});
+  }
+  const double u0 = std::fabs(w.energies().gravitational);
+  report.initial_potential = u0;
+  const double max_time = f.max_time > 0 ? f.max_time : 200 * t_ff;
+  const PhaseLimits lim{f.ke_threshold, f.stable_steps, max_time};
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "setup: %zu particles, annulus %.1f..%.1f m, t_ff = %.4g s, drag %.3g 1/s, "
+                "U0 = %.4g J",
+                n, r_in, r_out, t_ff, drag, -u0);
+  report.log.push_back(buf);
+
+  collapse_and_stiffen(w, "", soft, mat, f, drag, d_min, v_fall, u0, lim, progress, report);
+
+  if (!sc.particles.boulders.empty()) {
+    // Release boulders at rest one aggregate diameter above the surface,
+    // spread over the upper half at fixed polar angles.
+    const StateView s = w.state();
+    double cx = 0, cy = 0, m = 0, rmax = 0;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      cx += s.mass[k] * s.x[k];
+      cy += s.mass[k] * s.y[k];
+      m += s.mass[k];
+    }
+    cx /= m;
+    cy /= m;
+    for (std::size_t k = 0; k < s.size(); ++k) {
+      rmax = std::max(rmax, std::hypot(s.x[k] - cx, s.y[k] - cy) + s.radius[k]);
+    }
+    const std::size_t nb = sc.particles.boulders.size();
+    for (std::size_t b = 0; b < nb; ++b) {
+      const double ang =
+          kPi * (0.25 + 0.5 * static_cast<double>(b) / std::max(1.0, static_cast<double>(nb) - 1));
+      const double rb = 0.5 * sc.particles.boulders[b];
+      const double dist = 2 * rmax + rb;
+      w.add_particle(
+          {.x = cx + dist * std::cos(ang), .y = cy + dist * std::sin(ang), .radius = rb});
+    }
+    collapse_and_stiffen(w, "boulders: ", soft, mat, f, drag, d_min, v_fall, u0, lim, progress,
+                         report);
+  }
+
+  // Left alone without drag, the packing must stay static: check it.
+  Effects final_effects = sc.effects;
+  final_effects.viscous_damping = 0;
+  w.set_effects(final_effects);
+  report.steps += settle(w, "static check (no drag)", u0, lim, progress, report);
+  report.sim_time = w.time();
+  report.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return w;
+}
+
+}  // namespace rubble

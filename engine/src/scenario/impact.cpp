@@ -1,0 +1,165 @@
+// impact.cpp — resolving an [impact] table on a concrete aggregate.
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "rubble/aggregate.hpp"
+#include "rubble/error.hpp"
+
+namespace rubble {
+
+namespace {
+
+void centre_of_mass(const StateView& s, double& cx, double& cy) {
+  double m = 0;
+  cx = cy = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    cx += s.mass[k] * s.x[k];
+    cy += s.mass[k] * s.y[k];
+    m += s.mass[k];
+  }
+  cx /= m;
+  cy /= m;
+}
+
+}  // namespace
+
+void chain_direction(const World& world, int p, double out[2]) {
+  const StateView s = world.state();
+  // Fabric of the contact forces on p: S = sum_c f_c (x) r_c, f the force of
+  // the neighbour on p (compressive: f points from the contact into p, i.e.
+  // along -r), so the most negative eigenvalue is the chain axis.
+  double sxx = 0, sxy = 0, syy = 0;
+  int n = 0;
+  for (const Contact& c : world.contacts()) {
+    if (c.i != p && c.j != p) continue;
+    const double sign = c.i == p ? 1.0 : -1.0;        // n points from i to j
+    const double rx = sign * c.nx, ry = sign * c.ny;  // unit, centre -> contact
+    const double tx = -c.ny, ty = c.nx;
+    const double fx = sign * (-c.fn * c.nx + c.ft * tx), fy = sign * (-c.fn * c.ny + c.ft * ty);
+    sxx += fx * rx;
+    sxy += 0.5 * (fx * ry + fy * rx);
+    syy += fy * ry;
+    ++n;
+  }
+  out[0] = out[1] = 0;
+  if (n == 0) return;
+  // Eigenvector of the smaller eigenvalue of the symmetric 2x2 tensor.
+  const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);  // major axis
+  double ex = -std::sin(theta), ey = std::cos(theta);         // minor axis
+  double cx, cy;
+  centre_of_mass(s, cx, cy);
+  const auto k = static_cast<std::size_t>(p);
+  if (ex * (cx - s.x[k]) + ey * (cy - s.y[k]) < 0) {
+    ex = -ex;
+    ey = -ey;
+  }
+  out[0] = ex;
+  out[1] = ey;
+}
+
+ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& units) {
+  const StateView s = world.state();
+  const int n = static_cast<int>(s.size());
+  if (n == 0) throw Error("impact: the aggregate is empty");
+  double cx, cy;
+  centre_of_mass(s, cx, cy);
+  ImpactPlan plan;
+  char buf[256];
+
+  if (spec.target == "id") {
+    if (spec.id < 0 || spec.id >= n) {
+      throw Error("impact: id = " + std::to_string(spec.id) + ": the aggregate has " +
+                  std::to_string(n) + " particles");
+    }
+    plan.target = spec.id;
+    std::snprintf(buf, sizeof buf, "particle %d", plan.target);
+  } else if (spec.target == "surface") {
+    // The outermost particle whose disk the ray from the COM at the polar
+    // angle crosses: the one the ray leaves the aggregate through.
+    const double a = spec.polar_angle_deg * std::numbers::pi / 180;
+    const double ux = std::cos(a), uy = std::sin(a);
+    double best = -1;
+    for (int k = 0; k < n; ++k) {
+      const auto q = static_cast<std::size_t>(k);
+      const double dx = s.x[q] - cx, dy = s.y[q] - cy;
+      const double along = dx * ux + dy * uy;
+      const double across = std::fabs(-dx * uy + dy * ux);
+      if (along <= 0 || across > s.radius[q]) continue;
+      // Far end of the chord the ray cuts through this disk.
+      const double exit = along + std::sqrt(s.radius[q] * s.radius[q] - across * across);
+      if (exit > best) {
+        best = exit;
+        plan.target = k;
+      }
+    }
+    std::snprintf(buf, sizeof buf, "surface particle %d at polar angle %.1f deg", plan.target,
+                  spec.polar_angle_deg);
+  } else if (spec.target == "boulder") {
+    double best = 1e300;
+    for (int k = 0; k < n; ++k) {
+      const double err =
+          std::fabs(2 * s.radius[static_cast<std::size_t>(k)] - spec.boulder_diameter);
+      if (err < best) {
+        best = err;
+        plan.target = k;
+      }
+    }
+    if (best > 0.01 * spec.boulder_diameter) {
+      throw Error("impact: no boulder of diameter " + std::to_string(spec.boulder_diameter) +
+                  " m in the aggregate");
+    }
+    std::snprintf(buf, sizeof buf, "boulder %d (d = %.1f m)", plan.target, spec.boulder_diameter);
+  } else {  // interior: nearest centre to the point (m, from the COM)
+    double best = 1e300;
+    for (int k = 0; k < n; ++k) {
+      const auto q = static_cast<std::size_t>(k);
+      const double d = std::hypot(s.x[q] - cx - spec.point[0], s.y[q] - cy - spec.point[1]);
+      if (d < best) {
+        best = d;
+        plan.target = k;
+      }
+    }
+    std::snprintf(buf, sizeof buf, "interior particle %d near (%.1f, %.1f) m", plan.target,
+                  spec.point[0], spec.point[1]);
+  }
+  if (plan.target < 0) throw Error("impact: no particle matches the target");
+  std::string desc = buf;
+
+  const auto t = static_cast<std::size_t>(plan.target);
+  double dx = 0, dy = 0;
+  if (spec.direction == "center") {
+    dx = cx - s.x[t];
+    dy = cy - s.y[t];
+    desc += ", toward the centre of mass";
+  } else {
+    double base = 0;
+    if (spec.direction == "chain") {
+      double axis[2];
+      chain_direction(world, plan.target, axis);
+      if (axis[0] == 0 && axis[1] == 0) {
+        throw Error("impact: particle " + std::to_string(plan.target) +
+                    " has no contacts, so no local force chain");
+      }
+      base = std::atan2(axis[1], axis[0]);
+      std::snprintf(buf, sizeof buf, ", %.0f deg from its local chain", spec.angle_deg);
+    } else {
+      std::snprintf(buf, sizeof buf, ", at %.0f deg", spec.angle_deg);
+    }
+    const double a = base + spec.angle_deg * std::numbers::pi / 180;
+    dx = std::cos(a);
+    dy = std::sin(a);
+    desc += buf;
+  }
+  const double len = std::hypot(dx, dy);
+  if (!(len > 0)) throw Error("impact: the target is at the centre of mass; give a direction");
+  plan.direction[0] = dx / len;
+  plan.direction[1] = dy / len;
+  plan.speed = spec.speed > 0 ? spec.speed : spec.u_impact * units.v0;
+  plan.u_impact = plan.speed / units.v0;
+  std::snprintf(buf, sizeof buf, ", u_impact = %.4g (%.4g m/s)", plan.u_impact, plan.speed);
+  plan.description = desc + buf;
+  return plan;
+}
+
+}  // namespace rubble
