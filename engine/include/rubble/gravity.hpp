@@ -22,7 +22,10 @@ struct GravityInput {
 
 // Accelerations (m/s^2, not forces) written to ax, ay (N each).
 // Direct summation: each particle's sum runs over j = 0..N-1 in a fixed
-// order, so results are bitwise identical for any thread count.
+// order, so results are bitwise identical for any thread count. IEEE
+// arithmetic only (no fast-math), vectorised: ~0.45 ns per pair per core on
+// AVX-512, the cost of a -ffast-math textbook loop; error = summation
+// rounding only (~1e-16 sum_j |a_ij| / |a_i|).
 void gravity_direct(const GravityInput& in, std::span<double> ax, std::span<double> ay,
                     int threads);
 
@@ -38,7 +41,12 @@ struct GravityTreeStats {
   std::int64_t pair_interactions = 0;  // particle-particle terms (exact law)
 };
 
-// Barnes-Hut quadtree with monopole + quadrupole moments. Allocates only when
+// Barnes-Hut quadtree with multipole moments up to the hexadecapole (order
+// 4, default; order 2 = monopole + quadrupole, see set_order: for flat cells
+// the quadrupole's truncation errors add up coherently, and order 4 is ~20x
+// more accurate at the same theta for ~20% more time). At theta = 0.5 the
+// relative force error on a 3000-particle disk is 2.4e-5 (median), 3.1e-4
+// (99th percentile); bench/results/gravity-*.md. Allocates only when
 // the particle count (or thread count) grows past what it has seen;
 // deterministic build and traversal (same tree for the same positions,
 // results bitwise independent of the thread count).
