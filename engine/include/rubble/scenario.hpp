@@ -45,6 +45,8 @@ struct ImpactSpec {
   double polar_angle_deg = 0;        // target = "surface": nearest this polar angle (from +x, CCW)
   double boulder_diameter = 0;       // target = "boulder" (m)
   double point[2] = {0, 0};          // target = "interior": nearest this point (m, from the COM)
+  bool on_chain = false;             // "interior": only force-chain particles (|virial| > median)
+  double diameter = 0;               // "surface"/"interior": only this diameter (m), 0 = any
   std::string direction = "center";  // "center" | "angle" | "chain"
   double angle_deg = 0;              // "angle": absolute; "chain": from the local chain, CCW
   double u_impact = 0;               // magnitude in v0 units ...

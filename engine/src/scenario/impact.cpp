@@ -1,6 +1,8 @@
 // impact.cpp — resolving an [impact] table on a concrete aggregate.
 #include <cmath>
+#include <algorithm>
 #include <numbers>
+#include <vector>
 #include <string>
 
 #include "rubble/aggregate.hpp"
@@ -20,6 +22,24 @@ void centre_of_mass(const StateView& s, double& cx, double& cy) {
   }
   cx /= m;
   cy /= m;
+}
+
+// |sum_c f_c . r_c| per particle: the trace of the stress numerator, large
+// on force chains (no areas needed).
+std::vector<double> virial_magnitude(const World& world) {
+  std::vector<double> v(static_cast<std::size_t>(world.size()), 0.0);
+  for (const Contact& c : world.contacts()) {
+    // f . r = -fn * (r_i - overlap/2) for both particles of the pair.
+    v[static_cast<std::size_t>(c.i)] += c.fn;
+    v[static_cast<std::size_t>(c.j)] += c.fn;
+  }
+  const StateView s = world.state();
+  for (std::size_t k = 0; k < v.size(); ++k) v[k] *= s.radius[k];
+  return v;
+}
+
+bool diameter_ok(const ImpactSpec& spec, double radius) {
+  return spec.diameter <= 0 || std::fabs(2 * radius - spec.diameter) <= 1e-6 * spec.diameter;
 }
 
 }  // namespace
@@ -85,7 +105,7 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
       const double dx = s.x[q] - cx, dy = s.y[q] - cy;
       const double along = dx * ux + dy * uy;
       const double across = std::fabs(-dx * uy + dy * ux);
-      if (along <= 0 || across > s.radius[q]) continue;
+      if (along <= 0 || across > s.radius[q] || !diameter_ok(spec, s.radius[q])) continue;
       // Far end of the chord the ray cuts through this disk.
       const double exit = along + std::sqrt(s.radius[q] * s.radius[q] - across * across);
       if (exit > best) {
@@ -111,9 +131,24 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
     }
     std::snprintf(buf, sizeof buf, "boulder %d (d = %.1f m)", plan.target, spec.boulder_diameter);
   } else {  // interior: nearest centre to the point (m, from the COM)
+    std::vector<double> vir;
+    double median = 0;
+    if (spec.on_chain) {
+      vir = virial_magnitude(world);
+      std::vector<double> loaded;
+      for (double v : vir) {
+        if (v > 0) loaded.push_back(v);
+      }
+      if (loaded.empty()) throw Error("impact: on_chain: the aggregate has no contacts");
+      std::nth_element(loaded.begin(), loaded.begin() + static_cast<std::ptrdiff_t>(loaded.size() / 2),
+                       loaded.end());
+      median = loaded[loaded.size() / 2];
+    }
     double best = 1e300;
     for (int k = 0; k < n; ++k) {
       const auto q = static_cast<std::size_t>(k);
+      if (!diameter_ok(spec, s.radius[q])) continue;
+      if (spec.on_chain && !(vir[q] > median)) continue;
       const double d = std::hypot(s.x[q] - cx - spec.point[0], s.y[q] - cy - spec.point[1]);
       if (d < best) {
         best = d;

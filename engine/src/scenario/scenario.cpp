@@ -341,6 +341,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     const std::vector<double> pt = s.numbers("point", {0, 0}, 2, 2);
     im.point[0] = pt[0];
     im.point[1] = pt[1];
+    im.on_chain = s.boolean("on_chain", false);
+    im.diameter = s.number("diameter", 0, 0, 1e6, ">= 0 (m)");
     im.direction = s.string("direction", im.direction, {"center", "angle", "chain"});
     im.angle_deg = s.number("angle_deg", 0, -360, 360, "in [-360, 360]");
     const std::optional<double> u = s.opt_number("u_impact");
