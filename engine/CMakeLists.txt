@@ -77,3 +77,39 @@ add_library(rubble_engine INTERFACE)
 target_link_libraries(rubble_engine INTERFACE rubble_scenario rubble_analysis rubble_io
   rubble_core rubble_gravity)
 add_library(rubble::engine ALIAS rubble_engine)
+
+# --- install: libraries, public headers and the CMake package ------------
+# `cmake --install build --prefix P` lets another project write
+#   find_package(rubble REQUIRED)
+#   target_link_libraries(app PRIVATE rubble::engine)
+# with CMAKE_PREFIX_PATH=P. The libraries are static, so their private
+# dependencies (Box2D, HDF5, OpenMP, Eigen, toml++) are link-only usage
+# requirements of the exported targets; rubbleConfig.cmake finds them again.
+# rubble_options is exported only because static libraries name their private
+# link items in the export; its compile flags never reach a consumer
+# ($<LINK_ONLY:...>).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(RUBBLE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/rubble)
+set_target_properties(rubble_options PROPERTIES EXPORT_NAME build_options)
+foreach(lib gravity core io analysis scenario engine)
+  set_target_properties(rubble_${lib} PROPERTIES EXPORT_NAME ${lib})
+endforeach()
+# The headers need C++20: consumers get it with the target.
+target_compile_features(rubble_engine INTERFACE cxx_std_20)
+install(TARGETS rubble_options rubble_gravity rubble_core rubble_io rubble_analysis
+                rubble_scenario rubble_engine
+  EXPORT rubbleTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT rubble_dev
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/rubble DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  COMPONENT rubble_dev FILES_MATCHING PATTERN "*.hpp")
+install(EXPORT rubbleTargets NAMESPACE rubble:: DESTINATION ${RUBBLE_INSTALL_CMAKEDIR}
+  COMPONENT rubble_dev)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/rubbleConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/rubbleConfig.cmake INSTALL_DESTINATION ${RUBBLE_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/rubbleConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/rubbleConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/rubbleConfigVersion.cmake
+  DESTINATION ${RUBBLE_INSTALL_CMAKEDIR} COMPONENT rubble_dev)

@@ -39,3 +39,12 @@ rubble_test(test_gravity_direct)
 rubble_test(test_gravity_tree)
 rubble_test(test_gravity_units)
 rubble_test(test_gravity_aggregate)
+rubble_test(test_api LIBS HDF5::HDF5)
+# The example a new user copies must build and run (examples/embed.cpp).
+add_test(NAME example_embed COMMAND embed ${CMAKE_CURRENT_BINARY_DIR}/embed_checkpoint.h5)
+set_tests_properties(example_embed PROPERTIES LABELS unit)
+# Installs rubble into a temporary prefix and builds tests/install against it.
+add_test(NAME install_package COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+  -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_package
+  -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
+set_tests_properties(install_package PROPERTIES LABELS install TIMEOUT 600)

@@ -144,11 +144,25 @@ class RecordReader {
   std::unique_ptr<Impl> impl_;
 };
 
-// Standalone checkpoint files (the same /checkpoint group, alone), written
-// under a temporary name and renamed into place. save refuses to replace an
-// existing file unless overwrite. load also accepts a record (its
-// /checkpoint); threads > 0 overrides the stored thread count.
+// Standalone checkpoint files (the same /checkpoint group, alone): the
+// world's definition, every particle array, the last forces, the gravity
+// cache, the contacts with their spring history, the clock and the
+// counters, so that the loaded world continues bit for bit (equal
+// state_hash() and equal future steps, for any thread count).
+//
+// save_checkpoint writes <path>.partial and renames it to <path>, so a crash
+// leaves the old file or the new one, never half of one. Throws
+// rubble::Error naming the path, leaving any existing file untouched, if
+// <path> exists and !overwrite, or if it cannot be written (missing folder,
+// no permission, disk full; the .partial file is removed).
 void save_checkpoint(const World& world, const std::string& path, bool overwrite = false);
+// load_checkpoint also accepts a record (its /checkpoint); threads > 0
+// overrides the stored thread count, 0 keeps it. Throws rubble::Error naming
+// the path and the reason: no such file, not a regular file, not an HDF5
+// file, not a rubble checkpoint or record (missing group, dataset or
+// attribute), a record without checkpoint, a format_version this build
+// cannot read, or a damaged checkpoint (the reloaded state's hash differs
+// from the stored one).
 World load_checkpoint(const std::string& path, int threads);
 
 // Writes the XDMF sidecar for a record so ParaView opens its frames: a

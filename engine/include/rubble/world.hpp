@@ -8,6 +8,24 @@
 //   world.add_particle({.x = 0, .y = 0, .radius = 5});
 //   world.step(100);
 //
+// Reference for embedding (docs/api.md walks through examples/embed.cpp):
+//   - Errors: every call that can fail throws rubble::Error (rubble/error.hpp)
+//     with a message naming the field, particle or pair and the reason; the
+//     library never prints, exits or aborts. A rejected call leaves the world
+//     unchanged, except step() (see there).
+//   - Real time: step() does no I/O, no heap allocation once warmed up (the
+//     first steps settle the contact reservations) and no locking beyond its
+//     OpenMP worker threads. Setters, add_particle() and energies() run
+//     between steps and may allocate.
+//   - Threads: WorldDef::threads workers inside step(); results are bitwise
+//     identical for any thread count. A World is not thread safe: call it
+//     from one thread at a time (const calls may run concurrently with each
+//     other, never with a non-const one).
+//   - Determinism: the same definition, particles and calls give the same
+//     bits on the same build (see state_hash()).
+//   - Checkpoints: save_checkpoint() / load_checkpoint() in rubble/record.hpp
+//     (HDF5); a reloaded world continues bit for bit.
+//
 // Nothing here includes Box2D, HDF5 or GL headers.
 #pragma once
 
@@ -63,6 +81,9 @@ struct WorldDef {
   double broadphase_margin = 0.0;
 };
 
+// The definition to start from: Table 1 material (rubble/material.hpp), all
+// effects on with tree self-gravity, 1 thread, G = 6.674e-11. capacity and
+// dt have no default (0) and must be set: World() rejects them.
 WorldDef default_world_def();
 
 // One particle to add; velocities in m/s and rad/s.
@@ -75,7 +96,11 @@ struct ParticleDef {
 };
 
 // Read-only view of the particle state (structure of arrays, each of
-// length size()). Valid until the next add_particle() or load.
+// length size(), indexed by particle id). The spans point into the world's
+// own storage: step() and the setters update the values in place, so a view
+// stays readable for the world's life, but its length is that of the moment
+// it was taken (take a new one after add_particle()). Moving the World
+// keeps the storage; destroying it ends the view.
 struct StateView {
   std::span<const double> x, y;     // position (m)
   std::span<const double> vx, vy;   // velocity (m/s)
@@ -100,7 +125,9 @@ struct Energies {
 };
 
 // Work counters: what the step actually did (used to prove that disabled
-// effects cost nothing).
+// effects cost nothing). Accumulated since creation or reset_counters().
+// sliding_events / rolling_events count failure events: one per contact and
+// step with the flag set (the flags of the last step are in contacts()).
 struct Counters {
   std::int64_t steps = 0;
   std::int64_t gravity_evaluations = 0;
@@ -110,15 +137,23 @@ struct Counters {
   std::int64_t rolling_events = 0;       // contact-steps at the rolling cap
 };
 
-// Stage timing of the last step() calls, accumulated (seconds).
+// Wall time of step()'s stages, accumulated since creation or
+// reset_counters() (seconds; steady_clock): broadphase = candidate pairs,
+// contacts = narrow phase + force accumulation, gravity = self or uniform
+// gravity + drag, integrate = the two kicks and the drift. Their sum is the
+// step's cost minus a few clock reads.
 struct StageTimes {
   double broadphase = 0, contacts = 0, gravity = 0, integrate = 0;
 };
 
 class World {
  public:
-  // Throws rubble::Error if the definition is invalid (capacity <= 0,
-  // dt <= 0, threads < 1, material out of range, gravity_every < 1, ...).
+  // Allocates everything for def.capacity particles. Throws rubble::Error
+  // naming the field if the definition is invalid: capacity <= 0, dt not
+  // > 0 or not finite, threads < 1, gravitational_constant < 0, a material
+  // value out of range (validate() in rubble/material.hpp), or effects out
+  // of range (gravity_every < 1, tree_theta not in (0, 2], viscous_damping
+  // < 0, uniform_gravity not finite).
   explicit World(const WorldDef& def);
   ~World();
   World(World&&) noexcept;
@@ -127,19 +162,27 @@ class World {
   World& operator=(const World&) = delete;
 
   // Adds a particle between steps and returns its id (ids are 0, 1, 2, ...
-  // in order of addition). Throws rubble::Error when full, when the radius
-  // is not positive or a value is not finite.
+  // in order of addition, never reused). Mass and inertia follow from the
+  // radius and the material. Throws rubble::Error when the world is full
+  // (size() == capacity), when a value is not finite or the radius is not
+  // > 0. Overlapping an existing particle is allowed (it pushes apart on the
+  // next step; step() reports overlaps deeper than the smaller radius).
   int add_particle(const ParticleDef& p);
 
-  // Changes a particle's velocity (an impact: a velocity impulse). Throws
-  // rubble::Error for a bad id.
+  // Sets a particle's velocity (an impact: a velocity impulse) / angular
+  // velocity between steps. Throws rubble::Error for an id not in
+  // [0, size()) or a value that is not finite.
   void set_velocity(int id, double vx, double vy);
   void set_angular_velocity(int id, double omega);
 
-  // Advance by one fixed step / n fixed steps. No heap allocation, I/O or
-  // locking once warmed up. Throws rubble::Error (with the step, the pair
-  // and a safe dt) if a contact overlaps by more than the radius of the
-  // smaller sphere, which only happens when dt is far too large.
+  // Advance by one fixed step / n fixed steps (n <= 0 does nothing). No
+  // heap allocation, I/O or locking once warmed up. Throws rubble::Error
+  // (with the step, the pair and a safe dt) if a contact overlaps by more
+  // than the radius of the smaller sphere, which only happens when dt is
+  // far too large, or if two centres coincide. After such an error the
+  // world is left partway through the failed step (positions advanced,
+  // forces stale): discard it or load a checkpoint; do not step it again.
+  // step(n) stops at the failing step (step_count() tells which).
   void step();
   void step(int n);
 
@@ -149,9 +192,13 @@ class World {
   std::int64_t step_count() const;  // steps taken
   int size() const;                 // particles
   StateView state() const;
-  // Contacts touching after the last step, sorted by (i, j), i < j.
+  // Contacts touching after the last step, sorted by (i, j), i < j, with
+  // their forces, spring history and failure flags (rubble/contact.hpp:
+  // kSliding, kRolling). The span is valid until the next step(): the step
+  // writes a new list into another buffer (copy what you keep).
   std::span<const Contact> contacts() const;
-  // All energies; the gravitational part is an O(N^2) sum (diagnostics).
+  // All energies; the gravitational part is an O(N^2) direct sum on the
+  // world's threads (diagnostics, not for every step).
   Energies energies() const;
   // Translational + rotational kinetic energy (J), O(N).
   double kinetic_energy() const;
@@ -159,8 +206,10 @@ class World {
   const StageTimes& stage_times() const;
   void reset_counters();
 
-  // Changes effects between steps (e.g. formation -> impact). Throws
-  // rubble::Error for invalid values.
+  // Change the definition between steps (e.g. formation -> impact). Each
+  // throws rubble::Error for the values World() rejects and then leaves the
+  // world unchanged. set_material() recomputes masses and inertias;
+  // set_threads() reallocates per-thread buffers.
   void set_effects(const Effects& effects);
   void set_material(const Material& material);
   void set_dt(double dt);
@@ -171,10 +220,14 @@ class World {
 
   // 64-bit FNV-1a hash over the bits of the complete dynamic state
   // (positions, velocities, angles, angular velocities, forces, contact
-  // history, step count). Equal hashes = bitwise-equal states.
+  // history, step count). Equal hashes = bitwise-equal states; use it to
+  // check determinism and checkpoint round trips. O(N + contacts).
   std::uint64_t state_hash() const;
 
-  // Internal access for the library's own modules (checkpoint I/O, tests).
+  // INTERNAL, not part of the API: the library's own modules (checkpoint
+  // I/O) and white-box tests reach the private state through this. Impl is
+  // defined in engine/src/world_impl.hpp, which is not installed, so code
+  // outside the library cannot use it; it may change without notice.
   struct Impl;
   Impl& impl() { return *impl_; }
   const Impl& impl() const { return *impl_; }
