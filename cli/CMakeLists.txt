@@ -17,3 +17,5 @@ target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options 
 target_link_libraries(rubble PRIVATE HDF5::HDF5)
 # bench_gravity.cpp: the test aggregates (engine/src/gravity) and the -ffast-math yardstick.
 target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
+# bench_step.cpp: `rubble bench step` (stage costs and per-step latency).
+target_sources(rubble PRIVATE bench_step.cpp)

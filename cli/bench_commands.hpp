@@ -6,5 +6,6 @@
 namespace rubble::cli {
 
 void add_bench_gravity(CLI::App& bench);  // bench_gravity.cpp
+void add_bench_step(CLI::App& bench);     // bench_step.cpp
 
 }  // namespace rubble::cli

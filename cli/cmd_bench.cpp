@@ -9,6 +9,7 @@ void add_bench_command(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "Benchmarks: gravity, step, accuracy, render");
   bench->require_subcommand(1);
   add_bench_gravity(*bench);
+  add_bench_step(*bench);
 }
 
 }  // namespace rubble::cli

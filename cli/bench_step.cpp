@@ -1,0 +1,331 @@
+// bench_step.cpp — `rubble bench step`: what one fixed step of a formed
+// aggregate costs, stage by stage, and its latency distribution.
+//
+//   rubble bench step                         N = 3000, threads 1 and 2, 10000 steps
+//   rubble bench step --n 500 --threads 2 --json
+//   rubble bench step --aggregate /tmp/a.h5   any checkpoint or record
+//
+// Per configuration (N, threads) the world is rebuilt from the same source,
+// one surface particle is struck (as an impact run does), 200 untimed steps
+// warm it up (reservations settle), then every one of --steps steps is timed
+// alone with steady_clock: the median, 99th percentile and maximum of these
+// are the real-time figures. Stage times are World::stage_times() over the
+// timed steps divided by their number: contact = broadphase + narrow phase +
+// force accumulation, gravity = gravity + drag, integrate = kicks and drift.
+// The analysis hook is frame_stress() (quadrons + particle stress, what a run
+// computes at each output frame), timed separately: the minimum of 20 calls.
+// cpu_ms = process CPU time per step (all threads) beside the wall-clock
+// full_ms: on a shared machine their gap is time spent preempted, and the
+// 1-minute load average is printed with each configuration for that reason.
+//
+// Particle sources, in order (--source auto): the file given by --aggregate;
+// scenarios/aggregates/bidisperse_<N>.h5 (relative to the working folder);
+// "tiled": copies of the shipped N = 500 aggregate side by side when N is a
+// multiple of 500 (each copy keeps its formed contact network, so the
+// contact stage does realistic work); "synthetic": make_test_aggregate()'s
+// random disk, which has no contacts at the start (contact cost too low).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench_commands.hpp"
+#include "gravity/test_aggregate.hpp"
+#include "rubble/error.hpp"
+#include "rubble/record.hpp"
+#include "rubble/runner.hpp"
+#include "rubble/world.hpp"
+
+namespace rubble::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  std::vector<int> n{3000};
+  std::vector<int> threads{1, 2};
+  int steps = 10000;
+  int warmup = 200;
+  int analysis_calls = 20;
+  double strike = 0.05;  // m/s, u_impact ~ 10 on the shipped aggregates
+  std::string source = "auto";
+  std::string aggregate;
+  bool json = false;
+};
+
+struct Row {
+  int n = 0, threads = 0;
+  std::string source;
+  double dt = 0;
+  double contacts = 0;  // mean contacts over the timed steps
+  double broadphase_ms = 0, narrow_ms = 0, contact_ms = 0, gravity_ms = 0, integrate_ms = 0;
+  double analysis_ms = 0, full_ms = 0, cpu_ms = 0, steps_per_s = 0;
+  double load = 0;  // 1-minute load average when the configuration ended
+  double median_ms = 0, p99_ms = 0, max_ms = 0;
+  std::uint64_t hash = 0;
+};
+
+// k copies of `tile` on a square grid, each shifted so that neighbouring
+// copies are one largest diameter apart; contact history restarts at zero.
+World tiled_world(const World& tile, int copies, int threads) {
+  const StateView s = tile.state();
+  double cx = 0, cy = 0, reach = 0, rmax = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    cx += s.x[i] / static_cast<double>(s.size());
+    cy += s.y[i] / static_cast<double>(s.size());
+  }
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    reach = std::max(reach, std::hypot(s.x[i] - cx, s.y[i] - cy) + s.radius[i]);
+    rmax = std::max(rmax, s.radius[i]);
+  }
+  WorldDef def = tile.def();
+  def.capacity = copies * tile.size();
+  def.threads = threads;
+  World w(def);
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(copies))));
+  const double pitch = 2 * reach + 2 * rmax;
+  for (int c = 0; c < copies; ++c) {
+    const double ox = pitch * (c % side) - cx, oy = pitch * (c / side) - cy;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      w.add_particle({.x = s.x[i] + ox,
+                      .y = s.y[i] + oy,
+                      .radius = s.radius[i],
+                      .vx = s.vx[i],
+                      .vy = s.vy[i],
+                      .angle = s.angle[i],
+                      .omega = s.omega[i]});
+    }
+  }
+  return w;
+}
+
+// A synthetic disk with the shipped aggregates' material and effects: dt is
+// 1/30 of the Hertz time of two small spheres at the strike speed.
+World synthetic_world(int n, int threads, double strike) {
+  TestAggregateDef ad;
+  ad.n = n;
+  const TestAggregate a = make_test_aggregate(ad);
+  WorldDef def = default_world_def();
+  def.capacity = n;
+  def.threads = threads;
+  def.dt =
+      hertz_contact_time(def.material, ad.small_radius, ad.small_radius, std::max(strike, 1e-3)) /
+      30;
+  World w(def);
+  for (int i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    w.add_particle({.x = a.x[k], .y = a.y[k], .radius = a.radius[k]});
+  }
+  return w;
+}
+
+std::string shipped(int n) {
+  return "scenarios/aggregates/bidisperse_" + std::to_string(n) + ".h5";
+}
+
+World make_world(const Options& o, int n, int threads, std::string& source) {
+  namespace fs = std::filesystem;
+  const bool any = o.source == "auto";
+  if (!o.aggregate.empty() && (any || o.source == "file")) {
+    source = o.aggregate;
+    return load_checkpoint(o.aggregate, threads);
+  }
+  if ((any || o.source == "file") && fs::exists(shipped(n))) {
+    source = shipped(n);
+    return load_checkpoint(shipped(n), threads);
+  }
+  if ((any || o.source == "tiled") && n % 500 == 0 && fs::exists(shipped(500))) {
+    source = "tiled " + std::to_string(n / 500) + " x " + shipped(500);
+    return tiled_world(load_checkpoint(shipped(500), threads), n / 500, threads);
+  }
+  if (any || o.source == "synthetic") {
+    source = "synthetic disk (make_test_aggregate)";
+    return synthetic_world(n, threads, o.strike);
+  }
+  throw Error("bench step: no particle source '" + o.source + "' for N = " + std::to_string(n) +
+              " (file needs --aggregate or " + shipped(n) + ", tiled needs N a multiple of 500)");
+}
+
+// The particle farthest from the centre of mass, struck towards it.
+void strike_surface(World& w, double speed) {
+  if (speed <= 0 || w.size() == 0) return;
+  const StateView s = w.state();
+  double cx = 0, cy = 0, m = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    cx += s.mass[i] * s.x[i];
+    cy += s.mass[i] * s.y[i];
+    m += s.mass[i];
+  }
+  cx /= m;
+  cy /= m;
+  int far = 0;
+  double best = -1;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double d = std::hypot(s.x[i] - cx, s.y[i] - cy);
+    if (d > best) {
+      best = d;
+      far = static_cast<int>(i);
+    }
+  }
+  const auto f = static_cast<std::size_t>(far);
+  const double ux = (cx - s.x[f]) / best, uy = (cy - s.y[f]) / best;
+  w.set_velocity(far, s.vx[f] + speed * ux, s.vy[f] + speed * uy);
+}
+
+// CPU time (s) of the whole process, all threads.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Value at quantile q of sorted values (nearest rank above q*(n-1)).
+double at_quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return 0;
+  const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(sorted.size() - 1)));
+  return sorted[std::min(k, sorted.size() - 1)];
+}
+
+Row run_one(const Options& o, int n, int threads) {
+  Row r;
+  r.threads = threads;
+  World w = make_world(o, n, threads, r.source);
+  r.n = w.size();
+  r.dt = w.dt();
+  strike_surface(w, o.strike);
+  w.step(o.warmup);
+  w.reset_counters();
+
+  // Every step timed alone; the vector is sized before the loop.
+  std::vector<double> latency(static_cast<std::size_t>(o.steps));
+  double contact_sum = 0;
+  const auto t_all = Clock::now();
+  const double cpu0 = process_cpu_seconds();
+  for (int k = 0; k < o.steps; ++k) {
+    const auto t0 = Clock::now();
+    w.step();
+    latency[static_cast<std::size_t>(k)] =
+        std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    contact_sum += static_cast<double>(w.contacts().size());
+  }
+  const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_all).count();
+  r.cpu_ms = 1e3 * (process_cpu_seconds() - cpu0) / o.steps;
+  double load[1] = {0};
+  if (getloadavg(load, 1) == 1) r.load = load[0];
+  const StageTimes& st = w.stage_times();
+  const double per = 1e3 / o.steps;  // s accumulated -> ms per step
+  r.broadphase_ms = per * st.broadphase;
+  r.narrow_ms = per * st.contacts;
+  r.contact_ms = per * (st.broadphase + st.contacts);
+  r.gravity_ms = per * st.gravity;
+  r.integrate_ms = per * st.integrate;
+  r.full_ms = total_ms / o.steps;
+  r.steps_per_s = 1e3 / r.full_ms;
+  r.contacts = contact_sum / o.steps;
+  r.hash = w.state_hash();
+
+  std::sort(latency.begin(), latency.end());
+  r.median_ms = at_quantile(latency, 0.5);
+  r.p99_ms = at_quantile(latency, 0.99);
+  r.max_ms = latency.back();
+
+  // The analysis hook of an output frame (allocates: outside the step).
+  std::vector<double> stress;
+  std::vector<std::int32_t> coordination;
+  double best = 1e300;
+  for (int k = 0; k < o.analysis_calls; ++k) {
+    const auto t0 = Clock::now();
+    frame_stress(w, stress, coordination);
+    best = std::min(best, std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  r.analysis_ms = best;
+  return r;
+}
+
+void print_text(const Row& r, const Options& o) {
+  std::printf("N = %d, threads = %d, %d steps of dt = %.3g s (%s)\n", r.n, r.threads, o.steps, r.dt,
+              r.source.c_str());
+  std::printf(
+      "  contacts %.0f (mean)   %.0f steps/s   CPU %.4f ms/step (all threads)   load %.1f\n",
+      r.contacts, r.steps_per_s, r.cpu_ms, r.load);
+  std::printf(
+      "  per step (ms): contact %.4f (broadphase %.4f, narrow %.4f)  gravity %.4f  "
+      "integrate %.4f  full %.4f\n",
+      r.contact_ms, r.broadphase_ms, r.narrow_ms, r.gravity_ms, r.integrate_ms, r.full_ms);
+  std::printf("  latency (ms): median %.4f  p99 %.4f  max %.4f\n", r.median_ms, r.p99_ms, r.max_ms);
+  std::printf("  analysis hook (frame_stress, per output frame): %.3f ms\n", r.analysis_ms);
+  std::printf("  state hash %016llx\n", static_cast<unsigned long long>(r.hash));
+}
+
+void print_json(const Row& r, const Options& o) {
+  std::printf(
+      "{\"n\": %d, \"threads\": %d, \"steps\": %d, \"dt\": %.6g, \"source\": \"%s\", "
+      "\"particles\": %d, \"contacts\": %.1f, \"contact_ms\": %.6g, \"broadphase_ms\": %.6g, "
+      "\"narrow_ms\": %.6g, \"gravity_ms\": %.6g, \"integrate_ms\": %.6g, \"analysis_ms\": %.6g, "
+      "\"full_ms\": %.6g, \"cpu_ms\": %.6g, \"steps_per_s\": %.6g, \"latency_median_ms\": %.6g, "
+      "\"latency_p99_ms\": %.6g, \"latency_max_ms\": %.6g, \"load\": %.2f, "
+      "\"state_hash\": \"%016llx\"}\n",
+      r.n, r.threads, o.steps, r.dt, r.source.c_str(), r.n, r.contacts, r.contact_ms,
+      r.broadphase_ms, r.narrow_ms, r.gravity_ms, r.integrate_ms, r.analysis_ms, r.full_ms,
+      r.cpu_ms, r.steps_per_s, r.median_ms, r.p99_ms, r.max_ms, r.load,
+      static_cast<unsigned long long>(r.hash));
+  std::fflush(stdout);
+}
+
+void run(const Options& o) {
+  if (o.steps < 1) throw Error("bench step: --steps must be >= 1");
+  for (int n : o.n) {
+    if (n < 2) throw Error("bench step: --n must be >= 2");
+    std::uint64_t first_hash = 0;
+    for (std::size_t t = 0; t < o.threads.size(); ++t) {
+      if (o.threads[t] < 1) throw Error("bench step: --threads must be >= 1");
+      const Row r = run_one(o, n, o.threads[t]);
+      if (o.json) {
+        print_json(r, o);
+      } else {
+        print_text(r, o);
+      }
+      // The same work for every thread count: the states must agree bitwise.
+      if (t == 0) first_hash = r.hash;
+      if (r.hash != first_hash) {
+        throw Error("bench step: N = " + std::to_string(n) + ": state hash differs between " +
+                    std::to_string(o.threads[0]) + " and " + std::to_string(o.threads[t]) +
+                    " threads (determinism broken)");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void add_bench_step(CLI::App& bench) {
+  auto opts = std::make_shared<Options>();
+  auto* cmd = bench.add_subcommand(
+      "step", "Cost of one step by stage, and per-step latency percentiles (real-time use)");
+  cmd->add_option("--n", opts->n, "Particles (one configuration each; see --source)")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--threads", opts->threads, "Worker threads (one configuration each)")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--steps", opts->steps, "Timed steps per configuration")->capture_default_str();
+  cmd->add_option("--warmup", opts->warmup, "Untimed steps before timing")->capture_default_str();
+  cmd->add_option("--strike", opts->strike, "Speed (m/s) given to a surface particle, 0 = none")
+      ->capture_default_str();
+  cmd->add_option("--source", opts->source, "Particles: auto, file, tiled or synthetic")
+      ->check(CLI::IsMember({"auto", "file", "tiled", "synthetic"}))
+      ->capture_default_str();
+  cmd->add_option("--aggregate", opts->aggregate,
+                  "Checkpoint or record to load (overrides --n; default: the shipped one)");
+  cmd->add_flag("--json", opts->json, "One JSON object per configuration and line");
+  cmd->callback([opts] { run(*opts); });
+}
+
+}  // namespace rubble::cli
