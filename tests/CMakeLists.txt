@@ -48,3 +48,5 @@ add_test(NAME install_package COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINAR
   -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_package
   -DCXX=${CMAKE_CXX_COMPILER} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_install_test.cmake)
 set_tests_properties(install_package PROPERTIES LABELS install TIMEOUT 600)
+rubble_test(test_stability LABELS stability)
+rubble_test(test_stability_soak LABELS stability)
