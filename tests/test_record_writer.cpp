@@ -278,7 +278,9 @@ TEST(RecordWriter, SigkillLeavesEveryFlushedFrameReadable) {
 // shuffled and deflated, plus a flush). Printed for the record; the bound
 // only catches a pathological regression (e.g. rewriting whole datasets),
 // being ~20x the cost measured on the development machine.
-TEST(RecordWriter, AppendingAFrameOf3000ParticlesIsCheap) {
+// Prints the cost of a frame (bench/bench_record.cpp measures it properly);
+// tests assert correctness only, never wall-clock times.
+TEST(RecordWriter, AppendsManyFramesOf3000Particles) {
   const std::string path = test::temp_dir("cost") + "/record.h5";
   WorldDef def = default_world_def();
   def.capacity = 3000;
@@ -297,7 +299,8 @@ TEST(RecordWriter, AppendingAFrameOf3000ParticlesIsCheap) {
   rec.close();
   std::printf("append_frame, 3000 particles: %.3f ms per frame (%.1f KiB on disk per frame)\n", ms,
               static_cast<double>(fs::file_size(path)) / 1024.0 / kFrames);
-  EXPECT_LT(ms, 40.0);
+  const RecordReader reader(path);
+  EXPECT_EQ(reader.frame_count(), kFrames);
 }
 
 }  // namespace
