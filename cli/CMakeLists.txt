@@ -19,3 +19,5 @@ target_link_libraries(rubble PRIVATE HDF5::HDF5)
 target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
 # bench_step.cpp: `rubble bench step` (stage costs and per-step latency).
 target_sources(rubble PRIVATE bench_step.cpp)
+# cmd_reproduce.cpp: `rubble reproduce` (runs, figures, 1D chains, REPORT.md).
+target_sources(rubble PRIVATE reproduce_cases.cpp reproduce_chain1d.cpp reproduce_figures.cpp)

@@ -1,0 +1,138 @@
+// reproduce.hpp — `rubble reproduce`: the paper's scenarios run, analysed and
+// drawn into figures, plots and REPORT.md (Huang et al., "Force chains bias
+// the dynamic response to impacts in rubble-pile asteroids").
+//
+// Pieces: reproduce_cases.cpp (scenarios -> records -> metrics),
+// reproduce_chain1d.cpp (the 1D sphere-chain propagation-time law),
+// reproduce_figures.cpp (maps, panels, plots, movie), cmd_reproduce.cpp
+// (the command and REPORT.md).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "rubble/analysis.hpp"
+#include "rubble/runner.hpp"
+#include "rubble/units.hpp"
+
+namespace rubble::cli::reproduce {
+
+using Log = std::function<void(const std::string&)>;
+
+// One of the paper's impact runs.
+struct CaseSpec {
+  std::string key;       // short id used in file names, e.g. "bidisp_u10"
+  std::string scenario;  // scenarios/paper/<key>.toml
+  std::string label;     // legend text, e.g. "a, u = 10"
+};
+
+struct CaseResult {
+  CaseSpec spec;
+  bool ran = false;
+  std::string skipped;  // why the case did not run (empty if it ran)
+  std::string note;     // e.g. "stand-in on the bi-disperse aggregate"
+  std::string aggregate;
+  std::string record;  // record.h5 of the run
+  RunPlan plan;
+  double wall_seconds = 0;  // run + analysis
+  std::int64_t steps = 0;
+  int particles = 0;
+  Units units{};
+  StructureReport structure;          // frame 0 (pre-impact)
+  std::vector<FrameMetrics> metrics;  // every frame
+  std::vector<std::uint8_t> chain;    // S1 (force chains)
+  double radius_of_gyration = 0;      // m
+  double u_threshold = 0;
+  int impact_particle = -1;
+  double impact_dir[2] = {0, 0};
+  double impact_x = 0, impact_y = 0;  // pre-impact position (m)
+};
+
+struct CaseOptions {
+  bool quick = false;
+  std::string repo;      // repository root (scenarios/ lives here)
+  std::string work_dir;  // records go to work_dir/<key>/record.h5
+  int threads = 0;
+  double duration_scale = 1;  // multiplies [run] duration_t0 (quick runs)
+  int gravity_every = 1;      // > 1: [effects] gravity_every (quick runs)
+  Log log;
+};
+
+// The paper's scenarios, in the order they are run.
+std::vector<CaseSpec> paper_cases();
+
+// Runs one case (or records why it is skipped) and analyses its record.
+CaseResult run_case(const CaseSpec& spec, const CaseOptions& options);
+
+// The scenario text a run uses: the file's text with the aggregate replaced
+// (quick runs), the [[render]] tables removed (reproduce draws its own
+// figures), [run] duration_t0 scaled and, for gravity_every > 1, gravity
+// refreshed every that many steps. Exposed for the tests.
+std::string adapt_scenario_text(const std::string& text, const std::string& aggregate,
+                                double duration_scale, int gravity_every);
+
+// Index of the frame whose tau is nearest `tau` (0 for no frames).
+int nearest_frame(const CaseResult& c, double tau);
+
+// ---------------------------------------------------------- 1D chains
+
+struct ChainRun {
+  double u_impact = 0;    // v0 units
+  double embedding = 0;   // initial overlap / d
+  double travel_tau = 0;  // time of the speed peak from particle `from` to `to` (t0 units)
+  double peak_u_to = 0;   // peak speed at particle `to` / u_impact
+};
+
+struct ChainStudy {
+  int particles = 0, from = 0, to = 0;
+  double diameter = 0;  // m
+  Units units{};        // v0, t0 used for u and tau
+  std::vector<ChainRun> runs;
+  std::vector<double> embeddings;  // distinct, ascending
+  std::vector<double> exponents;   // fitted slope of log(travel) vs log(u), per embedding
+  double wall_seconds = 0;
+};
+
+// Hertzian chains of equal spheres (no gravity) with an initial overlap of
+// embedding * d, struck at one end with u_impact * v0 along the chain; the
+// travel time of the velocity peak over a fixed stretch of the chain is
+// fitted as a power law of u_impact per embedding (paper Sec. 4: -0.2).
+ChainStudy chain_study(const Units& units, const std::vector<double>& u_impacts,
+                       const std::vector<double>& embeddings, int particles, const Log& log);
+
+// ---------------------------------------------------------- figures
+
+struct FigureOptions {
+  std::string out_dir;
+  int width = 1280, height = 720;  // map panels
+  int plot_width = 960, plot_height = 640;
+  double time_scale = 1;  // run durations relative to the paper's (efficiency windows)
+  Log log;
+};
+
+// A figure written: file name (relative to out_dir), one-line reading.
+struct Figure {
+  std::string file;
+  std::string title;
+  std::string reading;
+};
+
+// Draws every figure of the cases that ran and the chain study; returns them
+// in report order.
+std::vector<Figure> draw_figures(const std::vector<CaseResult>& cases, const ChainStudy& chain,
+                                 const FigureOptions& options);
+
+// Efficiency of propagation from D(tau): the mean rise slope D(tau_rise) /
+// tau_rise and the plateau level (mean D over [plateau_lo, plateau_hi]).
+struct Efficiency {
+  double rise_slope = 0, plateau = 0;
+};
+Efficiency propagation_efficiency(const CaseResult& c, double tau_rise, double plateau_lo,
+                                  double plateau_hi);
+
+// Linear interpolation of D at tau over the case's frames.
+double D_at(const CaseResult& c, double tau);
+
+}  // namespace rubble::cli::reproduce

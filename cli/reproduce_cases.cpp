@@ -1,0 +1,262 @@
+// reproduce_cases.cpp — the paper's impact runs: scenario text -> run ->
+// record -> pre-impact structure and propagation metrics of every frame.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "progress.hpp"
+#include "reproduce.hpp"
+#include "rubble/error.hpp"
+#include "rubble/record.hpp"
+
+namespace rubble::cli::reproduce {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return {};
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// The key of a "key = value" line, or "" for other lines.
+std::string line_key(const std::string& line) {
+  const std::string t = trim(line);
+  if (t.empty() || t[0] == '#' || t[0] == '[') return {};
+  const auto eq = t.find('=');
+  if (eq == std::string::npos) return {};
+  return trim(t.substr(0, eq));
+}
+
+// The aggregate path a scenario text names (relative to the scenario), or "".
+std::string aggregate_of(const std::string& text) {
+  std::istringstream in(text);
+  std::string line, table;
+  while (std::getline(in, line)) {
+    const std::string t = trim(line);
+    if (!t.empty() && t[0] == '[') table = t;
+    if (table == "[particles]" && line_key(line) == "aggregate") {
+      const auto q0 = t.find('"');
+      const auto q1 = t.find('"', q0 + 1);
+      if (q0 != std::string::npos && q1 != std::string::npos) return t.substr(q0 + 1, q1 - q0 - 1);
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+std::vector<CaseSpec> paper_cases() {
+  return {
+      {"bidisp_u1", "bidisp_u1.toml", "a, u = 1"},
+      {"bidisp_u10", "bidisp_u10.toml", "a, u = 10"},
+      {"bidisp_u100", "bidisp_u100.toml", "a, u = 100"},
+      {"bidisp_u1000", "bidisp_u1000.toml", "a, u = 1000"},
+      {"interior_b", "interior_b.toml", "b"},
+      {"interior_c", "interior_c.toml", "c"},
+      {"interior_d", "interior_d.toml", "d"},
+      {"boulder_u021", "boulder_u021.toml", "boulder, u = 0.21"},
+      {"powerlaw_u464", "powerlaw_u464.toml", "power law, u = 4.64"},
+  };
+}
+
+std::string adapt_scenario_text(const std::string& text, const std::string& aggregate,
+                                double duration_scale, int gravity_every) {
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line, table;
+  bool in_render = false, gravity_done = gravity_every <= 1;
+  while (std::getline(in, line)) {
+    const std::string t = trim(line);
+    if (!t.empty() && t[0] == '[') {
+      table = t;
+      in_render = t.rfind("[[render]]", 0) == 0;
+      if (!gravity_done && t == "[effects]") {
+        out << line << "\ngravity_every = " << gravity_every << "\n";
+        gravity_done = true;
+        continue;
+      }
+    }
+    // reproduce draws its own figures from the records.
+    if (in_render) continue;
+    const std::string key = line_key(line);
+    if (!aggregate.empty() && table == "[particles]" && key == "aggregate") {
+      out << "aggregate = \"" << aggregate << "\"\n";
+      continue;
+    }
+    if (gravity_every > 1 && table == "[effects]" && key == "gravity_every") continue;
+    if (duration_scale != 1 && table == "[run]" && key == "duration_t0") {
+      const double v = std::strtod(line.substr(line.find('=') + 1).c_str(), nullptr);
+      char buf[80];
+      std::snprintf(buf, sizeof buf, "duration_t0 = %.6g\n", v * duration_scale);
+      out << buf;
+      continue;
+    }
+    out << line << "\n";
+  }
+  if (!gravity_done) out << "\n[effects]\ngravity_every = " << gravity_every << "\n";
+  return out.str();
+}
+
+int nearest_frame(const CaseResult& c, double tau) {
+  int best = 0;
+  for (std::size_t k = 1; k < c.metrics.size(); ++k) {
+    if (std::fabs(c.metrics[k].tau - tau) <
+        std::fabs(c.metrics[static_cast<std::size_t>(best)].tau - tau)) {
+      best = static_cast<int>(k);
+    }
+  }
+  return best;
+}
+
+CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
+  CaseResult res;
+  res.spec = spec;
+  const fs::path scenario = fs::path(options.repo) / "scenarios" / "paper" / spec.scenario;
+  res.spec.scenario = scenario.string();
+  const std::string text = read_text(scenario.string());
+
+  // Which aggregate: quick runs use the shipped N = 500 one for every case.
+  std::string aggregate;
+  const std::string named = aggregate_of(text);
+  if (options.quick) {
+    aggregate =
+        (fs::path(options.repo) / "scenarios" / "aggregates" / "bidisperse_500.h5").string();
+    if (spec.key.rfind("boulder", 0) == 0) {
+      res.skipped = "the quick aggregate (bidisperse_500.h5) has no surface boulders";
+      return res;
+    }
+    if (named.find("bidisperse_3000") == std::string::npos) {
+      res.note =
+          "stand-in: run on bidisperse_500.h5 instead of " + fs::path(named).filename().string();
+    }
+  } else {
+    const fs::path p = fs::weakly_canonical(scenario.parent_path() / named);
+    if (!fs::exists(p)) {
+      res.skipped = "aggregate " + fs::path(named).filename().string() +
+                    " does not exist yet (form it: see scenarios/aggregates/" +
+                    fs::path(named).stem().string() + ".toml)";
+      return res;
+    }
+  }
+  res.aggregate = aggregate.empty() ? named : aggregate;
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Scenario sc = parse_scenario(
+      adapt_scenario_text(text, aggregate, options.duration_scale, options.gravity_every),
+      scenario.string());
+  RunOptions ro;
+  ro.out_dir = (fs::path(options.work_dir) / spec.key).string();
+  ro.overwrite = true;
+  ro.threads = options.threads;
+  ro.log = [&](const std::string& m) {
+    if (options.log) options.log("  " + spec.key + ": " + m);
+  };
+  std::unique_ptr<Progress> progress;
+  ro.progress = [&](std::int64_t k, std::int64_t total, double t) {
+    if (!progress) progress = std::make_unique<Progress>("run " + spec.key, total);
+    progress->update(k, t);
+  };
+  RunResult rr;
+  try {
+    rr = run_scenario(sc, ro);
+  } catch (const Error& e) {
+    // A case whose target does not exist on this aggregate (e.g. no boulder)
+    // is reported, not fatal: the other figures still come out.
+    res.skipped = std::string("run failed: ") + e.what();
+    return res;
+  }
+  if (progress) progress->finish(rr.steps, static_cast<double>(rr.steps) * rr.plan.dt);
+  res.plan = rr.plan;
+  res.record = rr.record_path;
+  res.steps = rr.steps;
+
+  // Pre-impact structure from frame 0 (positions and contact forces are the
+  // pre-impact ones, see runner.cpp).
+  const RecordReader rec(rr.record_path);
+  const RecordStatic& st = rec.statics();
+  const RecordFrame f0 = rec.frame(0);
+  res.units = rec.meta().units;
+  res.particles = static_cast<int>(st.radius.size());
+  res.structure = analyze_structure(StructureInput{f0.x, f0.y, st.radius, st.mass, st.inertia,
+                                                   f0.omega, f0.torque, f0.contacts, res.units},
+                                    StructureOptions{sc.analysis.chain_fraction, 100, 40});
+
+  // Propagation over every frame.
+  const ImpactPlan& ip = rr.plan.impact;
+  PropagationSetup ps;
+  ps.x = f0.x;
+  ps.y = f0.y;
+  ps.mass = st.mass;
+  ps.radius = st.radius;
+  ps.pre_trace = res.structure.trace;
+  ps.pre_coordination = res.structure.tessellation.coordination;
+  ps.units = res.units;
+  ps.dt = rr.plan.dt;
+  ps.impact_time = 0;
+  ps.impact_particle = ip.target;
+  ps.impact_dir_x = ip.direction[0];
+  ps.impact_dir_y = ip.direction[1];
+  ps.u_impact = ip.u_impact;
+  PropagationOptions po;
+  po.alpha = sc.analysis.alpha;
+  po.window_steps = sc.analysis.window_steps;
+  po.s1_fraction = sc.analysis.eta_s1;
+  po.s2_fraction = sc.analysis.eta_s2;
+  PropagationAnalyzer an(ps, po);
+  const double scale = nondimensional_stress_scale(res.units);
+  std::vector<double> stress;
+  QuadronTessellation tq;
+  for (int k = 0; k < rec.frame_count(); ++k) {
+    const RecordFrame f = k == 0 ? f0 : rec.frame(k);
+    stress.resize(4 * f.x.size());
+    if (!f.stress.empty()) {
+      for (std::size_t q = 0; q < stress.size(); ++q) stress[q] = f.stress[q] * scale;
+    } else {
+      compute_quadrons(f.x, f.y, st.radius, f.contacts, tq);
+      particle_stress(StressInput{st.radius, st.inertia, f.omega, f.torque, f.contacts}, tq.area,
+                      scale, stress);
+    }
+    PropagationFrame pf;
+    pf.step = f.step;
+    pf.time = f.time;
+    pf.x = f.x;
+    pf.y = f.y;
+    pf.vx = f.vx;
+    pf.vy = f.vy;
+    pf.contacts = f.contacts;
+    pf.has_contacts = rec.fields().contacts;
+    pf.stress = stress;
+    an.add_frame(pf);
+  }
+  res.metrics = an.frames();
+  res.chain = an.chain();
+  res.radius_of_gyration = an.radius_of_gyration();
+  res.u_threshold = an.u_threshold();
+  res.impact_particle = ip.target;
+  res.impact_dir[0] = ip.direction[0];
+  res.impact_dir[1] = ip.direction[1];
+  res.impact_x = an.impact_x();
+  res.impact_y = an.impact_y();
+  res.ran = true;
+  res.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace rubble::cli::reproduce

@@ -1,0 +1,137 @@
+// test_reproduce.cpp — `rubble reproduce` pieces: the scenario rewriting of
+// quick runs, the 1D-chain law, and a smoke run of one short paper case on
+// the shipped N = 500 aggregate through analysis and figures.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "reproduce.hpp"
+#include "rubble/scenario.hpp"
+
+namespace fs = std::filesystem;
+using namespace rubble::cli::reproduce;
+
+namespace {
+
+const char* kScenario = R"([scenario]
+name = "x"
+
+[particles]
+aggregate = "../aggregates/bidisperse_3000.h5"
+
+[run]
+duration_t0 = 6.3e-3
+
+[[render]]
+name = "r"
+layers = ["stress0"]
+
+[output]
+every_steps = 25
+)";
+
+}  // namespace
+
+TEST(Reproduce, AdaptScenarioTextReplacesAggregateDropsRendersScalesDuration) {
+  const std::string t = adapt_scenario_text(kScenario, "/abs/agg.h5", 0.5, 10);
+  EXPECT_NE(t.find("aggregate = \"/abs/agg.h5\""), std::string::npos);
+  EXPECT_EQ(t.find("bidisperse_3000"), std::string::npos);
+  EXPECT_EQ(t.find("[[render]]"), std::string::npos);
+  EXPECT_EQ(t.find("layers"), std::string::npos);
+  EXPECT_NE(t.find("duration_t0 = 0.00315"), std::string::npos);
+  EXPECT_NE(t.find("[effects]\ngravity_every = 10"), std::string::npos);
+  // Tables after a [[render]] table survive.
+  EXPECT_NE(t.find("every_steps = 25"), std::string::npos);
+  // No change requested: only the render tables go.
+  const std::string same = adapt_scenario_text(kScenario, "", 1, 1);
+  EXPECT_NE(same.find("bidisperse_3000"), std::string::npos);
+  EXPECT_NE(same.find("duration_t0 = 6.3e-3"), std::string::npos);
+  EXPECT_EQ(same.find("[effects]"), std::string::npos);
+}
+
+TEST(Reproduce, EveryPaperScenarioParsesOnTheQuickAggregate) {
+  const fs::path repo = RUBBLE_SOURCE_DIR;
+  const std::string agg = (repo / "scenarios/aggregates/bidisperse_500.h5").string();
+  for (const CaseSpec& c : paper_cases()) {
+    const fs::path p = repo / "scenarios/paper" / c.scenario;
+    ASSERT_TRUE(fs::exists(p)) << p;
+    std::ifstream in(p);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const rubble::Scenario sc =
+        rubble::parse_scenario(adapt_scenario_text(text, agg, 1, 10), p.string());
+    EXPECT_EQ(sc.particles.aggregate, agg) << c.key;
+    EXPECT_TRUE(sc.renders.empty()) << c.key;
+    EXPECT_EQ(sc.effects.gravity_every, 10) << c.key;
+  }
+}
+
+// Uncompressed Hertzian chains carry a solitary wave whose speed grows as
+// u^(1/5) (Nesterenko), so the travel time falls as u^-0.2; restitution 0.4
+// damps the pulse, which shifts the slope a little. A tolerance of 0.08
+// accepts that and still fails for a linear chain (slope 0) or a wrongly
+// timed peak (slopes near -1 for a ballistic, contact-free flight).
+TEST(Reproduce, ChainTravelTimeFollowsTheFifthRootLaw) {
+  rubble::Units u;
+  u.l0 = 7.5;
+  u.v0 = 5e-3;
+  u.t0 = u.l0 / u.v0;
+  const ChainStudy s = chain_study(u, {1, 10, 100}, {1e-9, 1e-5}, 48, {});
+  ASSERT_EQ(s.runs.size(), 6u);
+  for (const ChainRun& r : s.runs) EXPECT_GT(r.travel_tau, 0);
+  ASSERT_EQ(s.exponents.size(), 2u);
+  EXPECT_NEAR(s.exponents[0], -0.2, 0.08);
+  // Pre-compression makes slow strikes faster: the slope is shallower.
+  EXPECT_GT(s.exponents[1], s.exponents[0]);
+  // ... and the u = 1 pulse arrives sooner with the larger embedding.
+  EXPECT_LT(s.runs[3].travel_tau, s.runs[0].travel_tau);
+}
+
+// One paper case, 5% of its duration, on the N = 500 aggregate: record,
+// structure, propagation metrics and the figures that need only this case.
+TEST(Reproduce, QuickSurfaceImpactRunsAnalysesAndDraws) {
+  const fs::path work = fs::temp_directory_path() / "rubble_test_reproduce";
+  fs::remove_all(work);
+  CaseOptions co;
+  co.quick = true;
+  co.repo = RUBBLE_SOURCE_DIR;
+  co.work_dir = (work / "runs").string();
+  co.threads = 1;
+  co.duration_scale = 0.05;
+  co.gravity_every = 10;
+  const CaseSpec spec{"bidisp_u10", "bidisp_u10.toml", "a, u = 10"};
+  const CaseResult c = run_case(spec, co);
+  ASSERT_TRUE(c.ran) << c.skipped;
+  EXPECT_EQ(c.particles, 500);
+  EXPECT_GE(c.metrics.size(), 4u);
+  // The shipped aggregate's filling fraction is 0.777 (formation log).
+  EXPECT_NEAR(c.structure.filling_fraction, 0.777, 0.01);
+  // The response has left the impacted particle by the last frame.
+  EXPECT_GT(c.metrics.back().moving, 1);
+  EXPECT_GT(c.metrics.back().D, 0);
+  EXPECT_EQ(nearest_frame(c, 1e9), static_cast<int>(c.metrics.size()) - 1);
+
+  // Boulder cases are skipped on the quick aggregate, with the reason.
+  const CaseResult b = run_case({"boulder_u021", "boulder_u021.toml", "boulder"}, co);
+  EXPECT_FALSE(b.ran);
+  EXPECT_NE(b.skipped.find("boulder"), std::string::npos);
+
+  FigureOptions fo;
+  fo.out_dir = (work / "media").string();
+  fs::create_directories(fo.out_dir);
+  fo.width = 320;
+  fo.height = 180;
+  fo.plot_width = 320;
+  fo.plot_height = 240;
+  const std::vector<Figure> figs = draw_figures({c, b}, ChainStudy{}, fo);
+  ASSERT_FALSE(figs.empty());
+  for (const Figure& f : figs) {
+    EXPECT_TRUE(fs::exists(fs::path(fo.out_dir) / f.file)) << f.file;
+    EXPECT_FALSE(f.reading.empty()) << f.file;
+  }
+  EXPECT_TRUE(fs::exists(fs::path(fo.out_dir) / "fig2a_pre_impact_stress.png"));
+  EXPECT_TRUE(fs::exists(fs::path(fo.out_dir) / "bidisp_u10.mp4"));
+  fs::remove_all(work);
+}
