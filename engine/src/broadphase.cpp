@@ -47,6 +47,10 @@ void Broadphase::reserve(int capacity) {
   pairs_.reserve(8 * c);
   kept_.reserve(8 * c);
   fresh_.reserve(8 * c);
+  first_of_i_.assign(c + 1, 0);
+  first_of_j_.assign(c + 1, 0);
+  cursor_.reserve(c);
+  pairs_by_j_.reserve(8 * c);
 }
 
 void Broadphase::clear() {
@@ -56,6 +60,9 @@ void Broadphase::clear() {
   }
   n_ = 0;
   pairs_.clear();
+  pairs_by_j_.clear();
+  std::fill(first_of_i_.begin(), first_of_i_.end(), 0);
+  std::fill(first_of_j_.begin(), first_of_j_.end(), 0);
 }
 
 void Broadphase::set_fat_box(int p, double x, double y, double r) {
@@ -73,26 +80,39 @@ bool Broadphase::QueryCallback(std::int32_t proxy_id) {
 }
 
 int Broadphase::update(const double* x, const double* y, const double* r, int n) {
-  // 1. Find the particles whose disk left its fat box; re-fatten them.
-  // Ascending particle order keeps every later step deterministic.
+  // Find the particles whose disk left its fat box, in ascending order (which
+  // keeps every later step deterministic).
   moved_.clear();
-  for (int p = 0; p < n; ++p) {
-    const bool is_new = p >= n_;
-    const bool escaped = !is_new && (x[p] - r[p] < lo_x_[p] || x[p] + r[p] > hi_x_[p] ||
-                                     y[p] - r[p] < lo_y_[p] || y[p] + r[p] > hi_y_[p]);
-    if (!is_new && !escaped) continue;
+  for (int p = 0; p < std::min(n, n_); ++p) {
+    if (escaped(p, x[p], y[p], r[p])) moved_.push_back(p);
+  }
+  return apply_moves(x, y, r, n);
+}
+
+int Broadphase::update_escaped(const double* x, const double* y, const double* r, int n,
+                               std::span<const std::int32_t> escaped) {
+  moved_.assign(escaped.begin(), escaped.end());
+  return apply_moves(x, y, r, n);
+}
+
+int Broadphase::apply_moves(const double* x, const double* y, const double* r, int n) {
+  // 1. Re-fatten the escaped particles' boxes and insert the new particles
+  // (ids >= n_, so moved_ stays ascending).
+  const int old_n = n_;
+  for (int p : moved_) {
     set_fat_box(p, x[p], y[p], r[p]);
-    const b2AABB box = outward_box(lo_x_[p], lo_y_[p], hi_x_[p], hi_y_[p]);
-    if (is_new) {
-      proxy_[p] = tree_.CreateProxy(box, reinterpret_cast<void*>(static_cast<std::intptr_t>(p)));
-    } else {
-      tree_.MoveProxy(proxy_[p], box, b2Vec2(0.0f, 0.0f));
-    }
-    moved_flag_[p] = 1;
+    tree_.MoveProxy(proxy_[p], outward_box(lo_x_[p], lo_y_[p], hi_x_[p], hi_y_[p]),
+                    b2Vec2(0.0f, 0.0f));
+  }
+  for (int p = old_n; p < n; ++p) {
+    set_fat_box(p, x[p], y[p], r[p]);
+    proxy_[p] = tree_.CreateProxy(outward_box(lo_x_[p], lo_y_[p], hi_x_[p], hi_y_[p]),
+                                  reinterpret_cast<void*>(static_cast<std::intptr_t>(p)));
     moved_.push_back(p);
   }
   n_ = n;
   if (moved_.empty()) return 0;
+  for (int p : moved_) moved_flag_[p] = 1;
 
   // 2. New candidates: what each moved box overlaps now (exact double test).
   fresh_.clear();
@@ -118,7 +138,30 @@ int Broadphase::update(const double* x, const double* y, const double* r, int n)
   // 4. Merge the two sorted, disjoint lists.
   pairs_.resize(kept_.size() + fresh_.size());
   std::merge(kept_.begin(), kept_.end(), fresh_.begin(), fresh_.end(), pairs_.begin(), pair_less);
+  rebuild_index(n);
   return static_cast<int>(moved_.size());
+}
+
+void Broadphase::rebuild_index(int n) {
+  // Counting sort of the pair ids by each member; a stable pass in pair
+  // order keeps each particle's pairs_by_j() range ascending.
+  const auto un = static_cast<std::size_t>(n);
+  std::fill(first_of_i_.begin(), first_of_i_.begin() + n + 1, 0);
+  std::fill(first_of_j_.begin(), first_of_j_.begin() + n + 1, 0);
+  for (const Pair& c : pairs_) {
+    ++first_of_i_[static_cast<std::size_t>(c.i) + 1];
+    ++first_of_j_[static_cast<std::size_t>(c.j) + 1];
+  }
+  for (std::size_t p = 0; p < un; ++p) {
+    first_of_i_[p + 1] += first_of_i_[p];
+    first_of_j_[p + 1] += first_of_j_[p];
+  }
+  pairs_by_j_.resize(pairs_.size());
+  cursor_.assign(first_of_j_.begin(), first_of_j_.begin() + n);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const auto j = static_cast<std::size_t>(pairs_[k].j);
+    pairs_by_j_[static_cast<std::size_t>(cursor_[j]++)] = static_cast<std::int32_t>(k);
+  }
 }
 
 }  // namespace rubble

@@ -12,48 +12,48 @@ bool key_less(const Contact& c, std::int32_t i, std::int32_t j) {
   return c.i != i ? c.i < i : c.j < j;
 }
 
+// Pairs are processed in blocks: a scalar pass gathers the touching pairs'
+// inputs (and their history) into a small structure of arrays, one
+// branch-free pass computes the forces of the whole block in SIMD lanes, and
+// a scalar pass writes the results. Vector sqrt and division are correctly
+// rounded and -ffp-contract=off forbids FMA, so every lane computes exactly
+// the bits of the scalar formulas; the block size only changes the speed.
+constexpr int kBlock = 32;
+
+struct alignas(64) Block {
+  // Inputs of the touching pairs, compacted in pair order.
+  double dx[kBlock], dy[kBlock], d2[kBlock];  // x_j - x_i, |x_j - x_i|^2
+  double ri[kBlock], rj[kBlock], mi[kBlock], mj[kBlock];
+  double dvx[kBlock], dvy[kBlock];  // v_i - v_j
+  double wi[kBlock], wj[kBlock];    // omega_i, omega_j
+  double hs[kBlock], hr[kBlock];    // history delta_s, delta_r (0 for a new contact)
+  std::int32_t i[kBlock], j[kBlock], pair[kBlock];
+  // Results.
+  double nx[kBlock], ny[kBlock], delta[kBlock], fn[kBlock], ft[kBlock], mr[kBlock];
+  double ds[kBlock], dr[kBlock], flags[kBlock], frac[kBlock], un[kBlock];
+  double fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock];
+};
+
 // One kernel per combination of effects: the disabled terms are compiled
-// out, so no contact pays a branch for an effect its scene does not use.
+// out, so no contact pays for an effect its scene does not use.
 template <bool kWithFriction, bool kWithRolling, bool kWithFailures>
-void contact_kernel(const ContactParams& cp, const KernelParticles& p,
-                    std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
-                    double dt_h, Contact* out, std::size_t* out_count, OverlapReport* worst) {
-  std::size_t count = 0;
-  if (pairs.empty()) {
-    *out_count = 0;
-    return;
-  }
-  // Merge-join cursor into the previous contacts (both sorted by (i, j)).
-  const Contact* hist = std::lower_bound(
-      prev.data(), prev.data() + prev.size(), pairs.front(),
-      [](const Contact& c, const Broadphase::Pair& k) { return key_less(c, k.i, k.j); });
-  const Contact* hist_end = prev.data() + prev.size();
-
-  for (const Broadphase::Pair& pr : pairs) {
-    const int i = pr.i, j = pr.j;
-    const double dx = p.x[j] - p.x[i], dy = p.y[j] - p.y[i];
-    const double ri = p.radius[i], rj = p.radius[j];
-    const double sum_r = ri + rj;
-    const double d2 = dx * dx + dy * dy;
-    if (d2 >= sum_r * sum_r) continue;  // not touching: history (if any) is dropped
-    if (d2 == 0) {
-      // Coincident centres have no normal; report them instead of a NaN.
-      *worst = {INFINITY, i, j, 0.0};
-      continue;
-    }
-
-    const double d = std::sqrt(d2);
-    const double nx = dx / d, ny = dy / d;
+void compute_block(const ContactParams& cp, double dt_h, int m, Block& b) {
+#pragma omp simd
+  for (int k = 0; k < m; ++k) {
+    const double d = std::sqrt(b.d2[k]);
+    const double nx = b.dx[k] / d, ny = b.dy[k] / d;
     const double tx = -ny, ty = nx;
+    const double ri = b.ri[k], rj = b.rj[k];
+    const double sum_r = ri + rj;
     const double delta = sum_r - d;
     const double a_i = ri - 0.5 * delta, a_j = rj - 0.5 * delta;  // centre -> contact point
     const double r_eff = ri * rj / sum_r;
-    const double m_eff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+    const double m_eff = b.mi[k] * b.mj[k] / (b.mi[k] + b.mj[k]);
 
     // Relative velocity of i's surface w.r.t. j's at the contact point.
-    const double dvx = p.vx[i] - p.vx[j], dvy = p.vy[i] - p.vy[j];
+    const double dvx = b.dvx[k], dvy = b.dvy[k];
     const double u_n = dvx * nx + dvy * ny;  // d(delta)/dt
-    const double u_s = dvx * tx + dvy * ty + p.omega[i] * a_i + p.omega[j] * a_j;
+    const double u_s = dvx * tx + dvy * ty + b.wi[k] * a_i + b.wj[k] * a_j;
 
     // Normal: Hertz spring + calibrated dashpot, no attraction.
     const double sqrt_rd = std::sqrt(r_eff * delta);
@@ -61,89 +61,226 @@ void contact_kernel(const ContactParams& cp, const KernelParticles& p,
     const double s_n = 2.0 * cp.e_star * sqrt_rd;        // dF_el/d(delta)
     const double gamma_n = cp.damp_n * std::sqrt(m_eff * s_n);
     double fn = k_n * delta + gamma_n * u_n;
-    if (fn < 0) fn = 0;
+    fn = std::max(fn, 0.0);  // = (fn < 0 ? 0 : fn)
 
-    // Find this pair's history (delta_s, delta_r) if it was touching.
-    while (hist != hist_end && key_less(*hist, i, j)) ++hist;
-    double delta_s = 0, delta_r = 0;
-    if (hist != hist_end && hist->i == i && hist->j == j) {
-      delta_s = hist->delta_s;
-      delta_r = hist->delta_r;
-    }
-
-    std::uint32_t flags = 0;
-    double ft = 0, mr = 0;
+    double ft = 0, mr = 0, ds = b.hs[k], dr = b.hr[k], flags = 0;
     if constexpr (kWithFriction) {
-      // Mindlin-Deresiewicz spring-dashpot, Coulomb cap on the total.
+      // Mindlin-Deresiewicz spring-dashpot, Coulomb cap on the total; when
+      // capped (slip) the spring alone carries the capped force, which stays
+      // bounded as delta -> 0 (k_t ~ delta^(1/2)).
       const double k_t = 8.0 * cp.g_star * sqrt_rd;
       const double gamma_s = cp.damp_s * std::sqrt(m_eff * k_t);
-      delta_s += u_s * dt_h;
-      ft = -k_t * delta_s - gamma_s * u_s;
+      ds += u_s * dt_h;
+      ft = -k_t * ds - gamma_s * u_s;
       const double cap = cp.friction * fn;
-      if (std::fabs(ft) > cap) {
-        ft = std::copysign(cap, ft);
-        // The spring alone carries the capped force (slip), which stays
-        // bounded as delta -> 0 (k_t ~ delta^(1/2)).
-        delta_s = -ft / k_t;
-        if constexpr (kWithFailures) flags |= kSliding;
-      }
+      // Both branches are computed and selected (vector lanes cannot branch).
+      const bool slide = std::fabs(ft) > cap;
+      const double ft_cap = std::copysign(cap, ft);
+      const double ds_cap = -ft_cap / k_t;
+      ft = slide ? ft_cap : ft;
+      ds = slide ? ds_cap : ds;
+      if constexpr (kWithFailures) flags += slide ? 1.0 : 0.0;
     }
     if constexpr (kWithRolling) {
       const double br = cp.beta * r_eff;
       const double k_r = 0.25 * br * br * k_n;
       const double c_r = 0.25 * br * br * gamma_n;
-      const double omega_r = p.omega[i] - p.omega[j];
-      delta_r += omega_r * dt_h;
-      mr = -(k_r * delta_r + c_r * omega_r);
+      const double omega_r = b.wi[k] - b.wj[k];
+      dr += omega_r * dt_h;
+      mr = -(k_r * dr + c_r * omega_r);
       const double cap = 0.525 * fn * br;
-      if (std::fabs(mr) > cap) {
-        mr = std::copysign(cap, mr);
-        delta_r = -mr / k_r;
-        if constexpr (kWithFailures) flags |= kRolling;
-      }
+      const bool roll = std::fabs(mr) > cap;
+      const double mr_cap = std::copysign(cap, mr);
+      const double dr_cap = -mr_cap / k_r;
+      mr = roll ? mr_cap : mr;
+      dr = roll ? dr_cap : dr;
+      if constexpr (kWithFailures) flags += roll ? 2.0 : 0.0;
     }
 
-    const double frac = delta / std::min(ri, rj);
-    if (frac > worst->fraction) *worst = {frac, i, j, u_n};
-
-    Contact& c = out[count++];
-    c.i = i;
-    c.j = j;
-    c.nx = nx;
-    c.ny = ny;
-    c.overlap = delta;
-    c.fn = fn;
-    c.ft = ft;
-    c.mr = mr;
-    c.delta_s = delta_s;
-    c.delta_r = delta_r;
-    c.flags = flags;
+    b.nx[k] = nx;
+    b.ny[k] = ny;
+    b.delta[k] = delta;
+    b.fn[k] = fn;
+    b.ft[k] = ft;
+    b.mr[k] = mr;
+    b.ds[k] = ds;
+    b.dr[k] = dr;
+    b.flags[k] = flags;
+    b.frac[k] = delta / std::min(ri, rj);
+    b.un[k] = u_n;
+    // Force of j on i, F_ij = -fn n + ft t, and the torques (contact.hpp).
+    b.fx[k] = -fn * nx + ft * tx;
+    b.fy[k] = -fn * ny + ft * ty;
+    b.ti[k] = a_i * ft + mr;
+    b.tj[k] = a_j * ft - mr;
   }
-  *out_count = count;
 }
 
-}  // namespace
+// Particle access: packed bodies (the World), or separate arrays.
+struct PackedSource {
+  const KernelBody* bodies;
+  const KernelBody& operator()(int k) const { return bodies[k]; }
+};
+struct ArraySource {
+  const KernelParticles& p;
+  KernelBody operator()(int k) const {
+    return {p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k], p.radius[k], p.mass[k]};
+  }
+};
 
-ContactKernelFn select_contact_kernel(bool friction, bool rolling, bool track) {
+template <bool kWithFriction, bool kWithRolling, bool kWithFailures, class Source>
+void contact_pass(const ContactParams& cp, const Source& body,
+                  std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
+                  double dt_h, KernelOutput& out) {
+  out.count = 0;
+  out.sliding = out.rolling = 0;
+  if (pairs.empty()) return;
+  // Merge-join cursor into the previous contacts (both sorted by (i, j)).
+  const Contact* hist = std::lower_bound(
+      prev.data(), prev.data() + prev.size(), pairs.front(),
+      [](const Contact& c, const Broadphase::Pair& k) { return key_less(c, k.i, k.j); });
+  const Contact* hist_end = prev.data() + prev.size();
+
+  Block b;
+  const std::size_t n_pairs = pairs.size();
+  for (std::size_t first = 0; first < n_pairs; first += kBlock) {
+    const std::size_t last = std::min(n_pairs, first + kBlock);
+
+    // 1. Gather the touching pairs (branch-free compaction: every pair is
+    // written to slot m, which advances only if it touches).
+    int m = 0;
+    for (std::size_t q = first; q < last; ++q) {
+      const int i = pairs[q].i, j = pairs[q].j;
+      const auto& bi = body(i);
+      const auto& bj = body(j);
+      const double dx = bj.x - bi.x, dy = bj.y - bi.y;
+      const double ri = bi.radius, rj = bj.radius;
+      const double sum_r = ri + rj;
+      const double d2 = dx * dx + dy * dy;
+      out.forces[q] = {0.0, 0.0, 0.0, 0.0};
+      const bool touching = d2 < sum_r * sum_r;
+      if (touching && d2 == 0) [[unlikely]] {
+        // Coincident centres have no normal; report them instead of a NaN.
+        out.worst = {INFINITY, i, j, 0.0};
+        continue;
+      }
+      // Find this pair's history (delta_s, delta_r) if it was touching; a
+      // pair that does not touch now drops it.
+      while (hist != hist_end && key_less(*hist, i, j)) ++hist;
+      const bool has_history = hist != hist_end && hist->i == i && hist->j == j;
+      b.hs[m] = has_history ? hist->delta_s : 0.0;
+      b.hr[m] = has_history ? hist->delta_r : 0.0;
+      b.dx[m] = dx;
+      b.dy[m] = dy;
+      b.d2[m] = d2;
+      b.ri[m] = ri;
+      b.rj[m] = rj;
+      b.mi[m] = bi.mass;
+      b.mj[m] = bj.mass;
+      b.dvx[m] = bi.vx - bj.vx;
+      b.dvy[m] = bi.vy - bj.vy;
+      b.wi[m] = bi.omega;
+      b.wj[m] = bj.omega;
+      b.i[m] = i;
+      b.j[m] = j;
+      b.pair[m] = static_cast<std::int32_t>(q);
+      m += touching ? 1 : 0;
+    }
+
+    // 2. The contact law, in SIMD lanes.
+    compute_block<kWithFriction, kWithRolling, kWithFailures>(cp, dt_h, m, b);
+
+    // 3. Contacts and pair forces, in pair order.
+    for (int k = 0; k < m; ++k) {
+      if (b.frac[k] > out.worst.fraction) out.worst = {b.frac[k], b.i[k], b.j[k], b.un[k]};
+      const auto flags = static_cast<std::uint32_t>(b.flags[k]);
+      if constexpr (kWithFailures) {
+        out.sliding += (flags & kSliding) ? 1 : 0;
+        out.rolling += (flags & kRolling) ? 1 : 0;
+      }
+      Contact& c = out.contacts[out.count++];
+      c.i = b.i[k];
+      c.j = b.j[k];
+      c.nx = b.nx[k];
+      c.ny = b.ny[k];
+      c.overlap = b.delta[k];
+      c.fn = b.fn[k];
+      c.ft = b.ft[k];
+      c.mr = b.mr[k];
+      c.delta_s = b.ds[k];
+      c.delta_r = b.dr[k];
+      c.flags = flags;
+      out.forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
+    }
+  }
+}
+template <bool kF, bool kR, bool kT>
+void packed_pass(const ContactParams& cp, const KernelBody* bodies,
+                 std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
+                 double dt_h, KernelOutput& out) {
+  contact_pass<kF, kR, kT>(cp, PackedSource{bodies}, pairs, prev, dt_h, out);
+}
+
+template <bool kF, bool kR, bool kT>
+void array_kernel(const ContactParams& cp, const KernelParticles& p,
+                  std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
+                  double dt_h, Contact* contacts, std::size_t* count, OverlapReport* worst) {
+  // Pieces of kBlock pairs, so that the pair forces fit a local buffer.
+  PairForce forces[kBlock];
+  *count = 0;
+  *worst = {};
+  for (std::size_t b = 0; b < pairs.size(); b += kBlock) {
+    KernelOutput out;
+    out.contacts = contacts + *count;
+    out.forces = forces;
+    contact_pass<kF, kR, kT>(cp, ArraySource{p},
+                             pairs.subspan(b, std::min<std::size_t>(kBlock, pairs.size() - b)),
+                             prev, dt_h, out);
+    *count += out.count;
+    if (out.worst.fraction > worst->fraction) *worst = out.worst;
+  }
+}
+
+template <template <bool, bool, bool> class Pick>
+auto select(bool friction, bool rolling, bool track) {
   const int key = (friction ? 4 : 0) | (rolling ? 2 : 0) | (track ? 1 : 0);
   switch (key) {
     case 0:
-      return contact_kernel<false, false, false>;
+      return Pick<false, false, false>::fn;
     case 1:
-      return contact_kernel<false, false, true>;
+      return Pick<false, false, true>::fn;
     case 2:
-      return contact_kernel<false, true, false>;
+      return Pick<false, true, false>::fn;
     case 3:
-      return contact_kernel<false, true, true>;
+      return Pick<false, true, true>::fn;
     case 4:
-      return contact_kernel<true, false, false>;
+      return Pick<true, false, false>::fn;
     case 5:
-      return contact_kernel<true, false, true>;
+      return Pick<true, false, true>::fn;
     case 6:
-      return contact_kernel<true, true, false>;
+      return Pick<true, true, false>::fn;
     default:
-      return contact_kernel<true, true, true>;
+      return Pick<true, true, true>::fn;
   }
+}
+
+template <bool kF, bool kR, bool kT>
+struct PickPass {
+  static constexpr ContactPassFn fn = packed_pass<kF, kR, kT>;
+};
+template <bool kF, bool kR, bool kT>
+struct PickKernel {
+  static constexpr ContactKernelFn fn = array_kernel<kF, kR, kT>;
+};
+
+}  // namespace
+
+ContactPassFn select_contact_pass(bool friction, bool rolling, bool track) {
+  return select<PickPass>(friction, rolling, track);
+}
+
+ContactKernelFn select_contact_kernel(bool friction, bool rolling, bool track) {
+  return select<PickKernel>(friction, rolling, track);
 }
 
 }  // namespace rubble

@@ -48,6 +48,12 @@ struct KernelParticles {
   const double *x, *y, *vx, *vy, *omega, *radius, *mass;
 };
 
+// The same data packed per particle (one cache line): the kernel reads the
+// second member of each pair at random, and one line per access beats seven.
+struct alignas(64) KernelBody {
+  double x, y, vx, vy, omega, radius, mass;
+};
+
 // The worst overlap found (for the dt-too-large diagnostic).
 struct OverlapReport {
   double fraction = 0;  // overlap / min(r_i, r_j)
@@ -55,18 +61,42 @@ struct OverlapReport {
   double approach_speed = 0;  // u_n (m/s)
 };
 
-// Evaluates candidate pairs [pairs.begin, pairs.end): for each touching pair,
-// computes the contact (forces, updated history from `prev`, flags) and
-// appends it to `out` in pair order. `prev` is the previous step's sorted
-// contact list; the kernel merge-joins into it starting at *prev_cursor.
-// dt_history: time over which the springs advance (dt, or 0 for a
-// re-evaluation without time passing).
+// What one candidate pair contributes to its members' totals, for the
+// per-particle force accumulation: j acts on i with (fx, fy) and i on j with
+// -(fx, fy); ti is the torque on i, tj the torque on j (contact.hpp). All
+// zero for a pair that does not touch.
+struct PairForce {
+  double fx, fy, ti, tj;
+};
+
+// Where a kernel call writes, and what it reports.
+struct KernelOutput {
+  Contact* contacts = nullptr;  // room for one contact per pair
+  PairForce* forces = nullptr;  // (pairs) one entry per candidate pair, in pair order
+  std::size_t count = 0;        // contacts written
+  OverlapReport worst{};
+  std::int64_t sliding = 0, rolling = 0;  // contacts flagged (with failure tracking)
+};
+
+// Evaluates candidate pairs (sorted by (i, j)) of particles packed as
+// bodies: for each touching pair, computes the contact (forces, updated
+// history from `prev`, flags) and appends it to out.contacts in pair order,
+// and writes every pair's PairForce. `prev` is the previous step's sorted
+// contact list, merge-joined for the history. dt_history: time over which the
+// springs advance (dt, or 0 for a re-evaluation without time passing).
+using ContactPassFn = void (*)(const ContactParams& params, const KernelBody* bodies,
+                               std::span<const Broadphase::Pair> pairs,
+                               std::span<const Contact> prev, double dt_history, KernelOutput& out);
+
+// The same contact law over particle arrays, contacts only (for tests and
+// tools: `out` has room for one contact per pair).
 using ContactKernelFn = void (*)(const ContactParams& params, const KernelParticles& p,
                                  std::span<const Broadphase::Pair> pairs,
                                  std::span<const Contact> prev, double dt_history, Contact* out,
                                  std::size_t* out_count, OverlapReport* worst);
 
-// Picks the kernel specialised for exactly this set of effects.
+// Pick the pass / kernel specialised for exactly this set of effects.
+ContactPassFn select_contact_pass(bool friction, bool rolling, bool track_failures);
 ContactKernelFn select_contact_kernel(bool friction, bool rolling, bool track_failures);
 
 }  // namespace rubble

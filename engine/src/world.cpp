@@ -6,6 +6,15 @@
 //   broadphase, contacts, gravity, external      (forces at the new positions,
 //                                                  dashpots with half-step velocities)
 //   kick   v += dt/2 F/m,  omega += dt/2 T/J
+//
+// Per-particle work runs in two fused loops (kick + drift + broadphase
+// escape test; force accumulation + external forces + kick), and the pair
+// work in one kernel pass. With several threads each loop is split into
+// contiguous ranges: particle ranges for the per-particle loops, pair ranges
+// for the kernel. Every particle's forces are summed in one fixed order (its
+// pairs in pair order), so results are bitwise identical for any thread count.
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -84,14 +93,16 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   // Dense packings have ~3 contacts per particle; 6 leaves room for impacts.
   w.contacts.reserve(6 * cap);
   w.prev_contacts.reserve(6 * cap);
-  w.chunk_contacts.resize(static_cast<std::size_t>(std::max(def.threads, 1)));
-  for (auto& c : w.chunk_contacts) c.resize(6 * cap);
+  w.pair_forces.reserve(8 * cap);
+  w.bodies.resize(cap);
+  w.escaped.reserve(cap);
+  w.resize_thread_buffers();
   w.broadphase.reserve(def.capacity);
   w.broadphase.set_margin(def.broadphase_margin);
   w.gravity_tree.reserve(def.capacity);
   w.contact_params = make_contact_params(def.material);
-  w.contact_kernel =
-      select_contact_kernel(def.effects.friction, def.effects.rolling, def.effects.track_failures);
+  w.contact_pass =
+      select_contact_pass(def.effects.friction, def.effects.rolling, def.effects.track_failures);
 }
 
 World::~World() = default;
@@ -150,8 +161,7 @@ void World::set_effects(const Effects& effects) {
   validate_effects(effects);
   Impl& w = *impl_;
   w.def.effects = effects;
-  w.contact_kernel =
-      select_contact_kernel(effects.friction, effects.rolling, effects.track_failures);
+  w.contact_pass = select_contact_pass(effects.friction, effects.rolling, effects.track_failures);
   w.forces_valid = false;
 }
 
@@ -179,8 +189,7 @@ void World::set_threads(int threads) {
   if (threads < 1) throw Error("set_threads: threads must be >= 1");
   Impl& w = *impl_;
   w.def.threads = threads;
-  w.chunk_contacts.resize(static_cast<std::size_t>(threads));
-  for (auto& c : w.chunk_contacts) c.resize(6 * static_cast<std::size_t>(w.def.capacity));
+  w.resize_thread_buffers();
 }
 
 void World::reset_clock() {
@@ -190,53 +199,156 @@ void World::reset_clock() {
 
 // --- the step's stages ------------------------------------------------------
 
+namespace {
+
+// Runs body(first, last, range) over [0, items) split into up to `threads`
+// contiguous ranges, one per thread (one parallel region; a direct call for
+// one thread). Returns the number of ranges.
+template <class Body>
+int for_ranges(int threads, std::size_t items, Body&& body) {
+  if (threads <= 1) {
+    body(std::size_t{0}, items, 0);
+    return 1;
+  }
+  int used = 1;
+#pragma omp parallel num_threads(threads)
+  {
+    const auto t = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
+    if (t == 0) used = static_cast<int>(nt);
+    body(items * t / nt, items * (t + 1) / nt, static_cast<int>(t));
+  }
+  return used;
+}
+
+// Loops shorter than this run on one thread: a parallel region costs about
+// a microsecond, the work of ~1000 particles or ~500 pairs.
+constexpr std::size_t kMinParallelParticles = 2048;
+constexpr std::size_t kMinParallelPairs = 2048;
+
+}  // namespace
+
+int World::Impl::threads_for(std::size_t items, std::size_t min_items) const {
+  return items < min_items ? 1 : def.threads;
+}
+
+void World::Impl::resize_thread_buffers() {
+  const auto t = static_cast<std::size_t>(std::max(def.threads, 1));
+  const auto cap = static_cast<std::size_t>(def.capacity);
+  chunk_contacts.resize(t);
+  escaped_by_thread.resize(t);
+  for (auto& c : chunk_contacts) c.resize(6 * cap);
+  for (auto& e : escaped_by_thread) e.reserve(cap);
+}
+
+void World::Impl::kick_drift(double h, double dt) {
+  // Velocity half-kick with the last forces, drift, and the broadphase's
+  // escape test at the new position, in one pass over each particle.
+  const int bp_n = broadphase.size();
+  const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
+  const int ranges =
+      for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
+        auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
+        esc.clear();
+        for (std::size_t s = b; s < e; ++s) {
+          vx[s] += h * fx[s] * inv_mass[s];
+          vy[s] += h * fy[s] * inv_mass[s];
+          omega[s] += h * torque[s] * inv_inertia[s];
+          x[s] += dt * vx[s];
+          y[s] += dt * vy[s];
+          angle[s] += dt * omega[s];
+          bodies[s] = {x[s], y[s], vx[s], vy[s], omega[s], radius[s], mass[s]};
+          const int p = static_cast<int>(s);
+          if (p < bp_n && broadphase.escaped(p, x[s], y[s], radius[s])) esc.push_back(p);
+        }
+      });
+  // Ranges are ascending and concatenated in thread order: ascending ids.
+  escaped.clear();
+  for (int t = 0; t < ranges; ++t) {
+    const auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
+    escaped.insert(escaped.end(), esc.begin(), esc.end());
+  }
+  escapes_known = true;
+  bodies_current = true;
+}
+
 void World::Impl::update_broadphase() {
   if (broadphase.margin() <= 0 && n > 0) {
     // Default margin: a tenth of the smallest radius.
     broadphase.set_margin(0.1 * *std::min_element(radius.begin(), radius.begin() + n));
   }
-  counters.proxy_moves += broadphase.update(x.data(), y.data(), radius.data(), n);
+  const int moved = escapes_known
+                        ? broadphase.update_escaped(x.data(), y.data(), radius.data(), n, escaped)
+                        : broadphase.update(x.data(), y.data(), radius.data(), n);
+  escapes_known = false;
+  counters.proxy_moves += moved;
 }
 
 void World::Impl::evaluate_contacts(double dt_history) {
   std::swap(contacts, prev_contacts);
   contacts.clear();
   if (!def.effects.contacts) return;
-  const KernelParticles kp{x.data(),     y.data(),      vx.data(),  vy.data(),
-                           omega.data(), radius.data(), mass.data()};
   const std::span<const Broadphase::Pair> pairs = broadphase.pairs();
   const std::span<const Contact> prev(prev_contacts);
+  if (!bodies_current) {
+    for (int k = 0; k < n; ++k) {
+      const auto s = static_cast<std::size_t>(k);
+      bodies[s] = {x[s], y[s], vx[s], vy[s], omega[s], radius[s], mass[s]};
+    }
+  }
+  bodies_current = false;  // the closing kick changes the velocities
   counters.contact_evaluations += static_cast<std::int64_t>(pairs.size());
+  // Grows only if the pair list outgrows its reservation.
+  if (pair_forces.size() < pairs.size()) pair_forces.resize(pairs.size());
 
   // Candidate pairs are split into one contiguous chunk per thread; chunks
   // are concatenated in order, so the contact list (and everything after it)
   // is identical for any thread count.
-  const int chunks = pairs.size() < 2048 ? 1 : def.threads;
-  OverlapReport worst[64];
-  std::size_t counts[64];
-  const std::size_t per =
-      (pairs.size() + static_cast<std::size_t>(chunks) - 1) / static_cast<std::size_t>(chunks);
-  auto run_chunk = [&](int c) {
-    const std::size_t b = std::min(pairs.size(), per * static_cast<std::size_t>(c));
-    const std::size_t e = std::min(pairs.size(), b + per);
-    auto& out = chunk_contacts[static_cast<std::size_t>(c)];
-    if (out.size() < e - b) out.resize(e - b);  // only if the reservation was too small
-    worst[c] = {};
-    contact_kernel(contact_params, kp, pairs.subspan(b, e - b), prev, dt_history, out.data(),
-                   &counts[c], &worst[c]);
-  };
+  constexpr int kMaxChunks = 64;
+  const int chunks = std::min(threads_for(pairs.size(), kMinParallelPairs), kMaxChunks);
+  KernelOutput outs[kMaxChunks];
   if (chunks == 1) {
-    run_chunk(0);
+    // One chunk writes straight into the list (resize does not initialise).
+    contacts.resize(pairs.size());
+    outs[0].contacts = contacts.data();
+    outs[0].forces = pair_forces.data();
+    contact_pass(contact_params, bodies.data(), pairs, prev, dt_history, outs[0]);
+    contacts.resize(outs[0].count);
   } else {
-#pragma omp parallel for schedule(static, 1) num_threads(chunks)
-    for (int c = 0; c < chunks; ++c) run_chunk(c);
+    std::size_t offsets[kMaxChunks + 1];
+#pragma omp parallel num_threads(chunks)
+    {
+      const int nt = omp_get_num_threads();
+      for (int c = omp_get_thread_num(); c < chunks; c += nt) {
+        const std::size_t b =
+            pairs.size() * static_cast<std::size_t>(c) / static_cast<std::size_t>(chunks);
+        const std::size_t e =
+            pairs.size() * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(chunks);
+        auto& buf = chunk_contacts[static_cast<std::size_t>(c)];
+        outs[c].contacts = buf.data();
+        outs[c].forces = pair_forces.data() + b;
+        contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history,
+                     outs[c]);
+      }
+#pragma omp barrier
+#pragma omp single
+      {
+        offsets[0] = 0;
+        for (int c = 0; c < chunks; ++c) offsets[c + 1] = offsets[c] + outs[c].count;
+        contacts.resize(offsets[chunks]);
+      }
+      for (int c = omp_get_thread_num(); c < chunks; c += nt) {
+        const auto& buf = chunk_contacts[static_cast<std::size_t>(c)];
+        std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(outs[c].count),
+                  contacts.begin() + static_cast<std::ptrdiff_t>(offsets[c]));
+      }
+    }
   }
   OverlapReport w{};
   for (int c = 0; c < chunks; ++c) {
-    const auto& out = chunk_contacts[static_cast<std::size_t>(c)];
-    contacts.insert(contacts.end(), out.begin(),
-                    out.begin() + static_cast<std::ptrdiff_t>(counts[c]));
-    if (worst[c].fraction > w.fraction) w = worst[c];
+    if (outs[c].worst.fraction > w.fraction) w = outs[c].worst;
+    counters.sliding_events += outs[c].sliding;
+    counters.rolling_events += outs[c].rolling;
   }
   if (w.fraction > contact_params.max_overlap_fraction) report_overlap(w);
 }
@@ -259,105 +371,93 @@ void World::Impl::report_overlap(const OverlapReport& w) const {
   throw Error(msg);
 }
 
-void World::Impl::accumulate_forces() {
-  std::fill(fx.begin(), fx.begin() + n, 0.0);
-  std::fill(fy.begin(), fy.begin() + n, 0.0);
-  std::fill(torque.begin(), torque.begin() + n, 0.0);
-  // Serial, in sorted contact order: the sum order (and so every bit of the
-  // result) does not depend on the thread count.
-  for (const Contact& c : contacts) {
-    const auto i = static_cast<std::size_t>(c.i), j = static_cast<std::size_t>(c.j);
-    const double tx = -c.ny, ty = c.nx;
-    const double f_x = -c.fn * c.nx + c.ft * tx;  // force of j on i
-    const double f_y = -c.fn * c.ny + c.ft * ty;
-    fx[i] += f_x;
-    fy[i] += f_y;
-    fx[j] -= f_x;
-    fy[j] -= f_y;
-    torque[i] += (radius[i] - 0.5 * c.overlap) * c.ft + c.mr;
-    torque[j] += (radius[j] - 0.5 * c.overlap) * c.ft - c.mr;
-  }
-  if (def.effects.track_failures) {
-    for (const Contact& c : contacts) {
-      counters.sliding_events += (c.flags & kSliding) ? 1 : 0;
-      counters.rolling_events += (c.flags & kRolling) ? 1 : 0;
-    }
-  }
-}
-
-void World::Impl::evaluate_gravity(bool refresh) {
+void World::Impl::refresh_gravity() {
   const Effects& e = def.effects;
-  if (e.gravity == GravityMode::self) {
-    if (refresh) {
-      const auto sz = static_cast<std::size_t>(n);
-      const GravityInput in{std::span<const double>(x.data(), sz),
-                            std::span<const double>(y.data(), sz),
-                            std::span<const double>(mass.data(), sz),
-                            std::span<const double>(radius.data(), sz), def.gravitational_constant};
-      const std::span<double> ax(gax.data(), sz), ay(gay.data(), sz);
-      if (e.gravity_method == GravityMethod::direct) {
-        gravity_direct(in, ax, ay, def.threads);
-      } else {
-        gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads);
+  if (e.gravity != GravityMode::self) return;
+  const auto sz = static_cast<std::size_t>(n);
+  const GravityInput in{std::span<const double>(x.data(), sz),
+                        std::span<const double>(y.data(), sz),
+                        std::span<const double>(mass.data(), sz),
+                        std::span<const double>(radius.data(), sz), def.gravitational_constant};
+  const std::span<double> ax(gax.data(), sz), ay(gay.data(), sz);
+  if (e.gravity_method == GravityMethod::direct) {
+    gravity_direct(in, ax, ay, def.threads);
+  } else {
+    gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads);
+  }
+  ++counters.gravity_evaluations;
+}
+
+void World::Impl::finish_forces(bool closing_kick) {
+  // Each particle's total, in one fixed order: its contact forces in pair
+  // order (the pairs where it is j come first: they have the smaller i),
+  // then gravity, then drag; then, in the same pass, the closing half-kick.
+  // This is exactly the order of a serial loop over the sorted contacts.
+  const bool with_contacts = def.effects.contacts;
+  const GravityMode gravity = def.effects.gravity;
+  const double ug_x = def.effects.uniform_gravity[0], ug_y = def.effects.uniform_gravity[1];
+  const double drag = def.effects.viscous_damping;
+  const double h = 0.5 * def.dt;
+  const PairForce* pf = pair_forces.data();
+  const std::int32_t* first_i = broadphase.first_of_i();
+  const std::int32_t* first_j = broadphase.first_of_j();
+  const std::int32_t* by_j = broadphase.pairs_by_j();
+  const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
+  for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t s = b; s < e; ++s) {
+      double f_x = 0, f_y = 0, t = 0;
+      if (with_contacts) {
+        for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
+          const PairForce& f = pf[by_j[q]];
+          f_x -= f.fx;
+          f_y -= f.fy;
+          t += f.tj;
+        }
+        for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
+          const PairForce& f = pf[q];
+          f_x += f.fx;
+          f_y += f.fy;
+          t += f.ti;
+        }
       }
-      ++counters.gravity_evaluations;
+      if (gravity == GravityMode::self) {
+        f_x += mass[s] * gax[s];
+        f_y += mass[s] * gay[s];
+      } else if (gravity == GravityMode::uniform) {
+        f_x += mass[s] * ug_x;
+        f_y += mass[s] * ug_y;
+      }
+      if (drag > 0) {
+        f_x -= drag * mass[s] * vx[s];
+        f_y -= drag * mass[s] * vy[s];
+        t -= drag * inertia[s] * omega[s];
+      }
+      fx[s] = f_x;
+      fy[s] = f_y;
+      torque[s] = t;
+      if (closing_kick) {
+        vx[s] += h * f_x * inv_mass[s];
+        vy[s] += h * f_y * inv_mass[s];
+        omega[s] += h * t * inv_inertia[s];
+      }
     }
-    for (int k = 0; k < n; ++k) {
-      fx[static_cast<std::size_t>(k)] +=
-          mass[static_cast<std::size_t>(k)] * gax[static_cast<std::size_t>(k)];
-      fy[static_cast<std::size_t>(k)] +=
-          mass[static_cast<std::size_t>(k)] * gay[static_cast<std::size_t>(k)];
-    }
-  } else if (e.gravity == GravityMode::uniform) {
-    for (int k = 0; k < n; ++k) {
-      fx[static_cast<std::size_t>(k)] += mass[static_cast<std::size_t>(k)] * e.uniform_gravity[0];
-      fy[static_cast<std::size_t>(k)] += mass[static_cast<std::size_t>(k)] * e.uniform_gravity[1];
-    }
-  }
+  });
 }
 
-void World::Impl::apply_drag() {
-  const double c = def.effects.viscous_damping;
-  if (c <= 0) return;
-  for (int k = 0; k < n; ++k) {
-    const auto s = static_cast<std::size_t>(k);
-    fx[s] -= c * mass[s] * vx[s];
-    fy[s] -= c * mass[s] * vy[s];
-    torque[s] -= c * inertia[s] * omega[s];
-  }
-}
-
-void World::Impl::compute_forces(double dt_history, bool refresh_gravity) {
+void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_kick) {
   auto t = Clock::now();
   update_broadphase();
   stage_times.broadphase += seconds_since(t);
   t = Clock::now();
   evaluate_contacts(dt_history);
-  accumulate_forces();
   stage_times.contacts += seconds_since(t);
   t = Clock::now();
-  evaluate_gravity(refresh_gravity);
-  apply_drag();
+  if (refresh) refresh_gravity();
   stage_times.gravity += seconds_since(t);
+  t = Clock::now();
+  finish_forces(closing_kick);
+  stage_times.integrate += seconds_since(t);
   forces_valid = true;
-}
-
-void World::Impl::kick(double h) {
-  for (int k = 0; k < n; ++k) {
-    const auto s = static_cast<std::size_t>(k);
-    vx[s] += h * fx[s] * inv_mass[s];
-    vy[s] += h * fy[s] * inv_mass[s];
-    omega[s] += h * torque[s] * inv_inertia[s];
-  }
-}
-
-void World::Impl::drift(double h) {
-  for (int k = 0; k < n; ++k) {
-    const auto s = static_cast<std::size_t>(k);
-    x[s] += h * vx[s];
-    y[s] += h * vy[s];
-    angle[s] += h * omega[s];
-  }
 }
 
 void World::step() {
@@ -366,19 +466,15 @@ void World::step() {
   // Forces of the current state are needed for the first kick (after
   // creation, particle changes or a velocity impulse). Springs do not advance:
   // no time has passed. Gravity is refreshed (its cache may be stale).
-  if (!w.forces_valid) w.compute_forces(0.0, true);
+  if (!w.forces_valid) w.compute_forces(0.0, true, false);
 
   auto t = Clock::now();
-  w.kick(0.5 * dt);
-  w.drift(dt);
+  w.kick_drift(0.5 * dt, dt);
   w.stage_times.integrate += seconds_since(t);
 
+  // Forces at the new positions, closed by the second half-kick.
   const bool refresh = (w.step_count + 1) % w.def.effects.gravity_every == 0;
-  w.compute_forces(dt, refresh);
-
-  t = Clock::now();
-  w.kick(0.5 * dt);
-  w.stage_times.integrate += seconds_since(t);
+  w.compute_forces(dt, refresh, true);
   ++w.step_count;
   w.time += dt;
   ++w.counters.steps;

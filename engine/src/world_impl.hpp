@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "broadphase.hpp"
@@ -14,6 +16,27 @@
 #include "rubble/world.hpp"
 
 namespace rubble {
+
+// std::allocator whose value-initialisation (vector::resize) leaves the
+// elements uninitialised: the contact list is resized to its final length
+// and then written, without first zeroing ~100 KB per step.
+template <class T>
+struct UninitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitAllocator<U>;
+  };
+  UninitAllocator() = default;
+  template <class U>
+  UninitAllocator(const UninitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U*) noexcept {}
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+using ContactList = std::vector<Contact, UninitAllocator<Contact>>;
 
 struct World::Impl {
   WorldDef def;
@@ -40,14 +63,24 @@ struct World::Impl {
   // Contacts touching after the last force evaluation, sorted by (i, j);
   // holds the history variables (delta_s, delta_r). prev_contacts is the
   // double buffer the merge-join reads from.
-  std::vector<Contact> contacts;  // (n_contacts)
-  std::vector<Contact> prev_contacts;
+  ContactList contacts;  // (n_contacts)
+  ContactList prev_contacts;
   // Per-thread kernel output, concatenated in chunk order (threads x reserve).
   std::vector<std::vector<Contact>> chunk_contacts;
+  // Force of each candidate pair on its members (broadphase pairs), summed
+  // per particle by finish_forces().
+  std::vector<PairForce> pair_forces;
+  std::vector<KernelBody> bodies;
+  bool bodies_current = false;
+  // Particles that left their broadphase boxes in kick_drift(), per thread
+  // (threads x capacity), and all of them in ascending order.
+  std::vector<std::vector<std::int32_t>> escaped_by_thread;
+  std::vector<std::int32_t> escaped;
+  bool escapes_known = false;  // kick_drift() found them since the last update
 
   Broadphase broadphase;
-  ContactParams contact_params;              // derived from material, rebuilt on change
-  ContactKernelFn contact_kernel = nullptr;  // chosen once from the effects
+  ContactParams contact_params;          // derived from material, rebuilt on change
+  ContactPassFn contact_pass = nullptr;  // chosen once from the effects
   GravityTree gravity_tree;
 
   Counters counters;
@@ -55,15 +88,17 @@ struct World::Impl {
   bool forces_valid = false;  // forces of the current state computed
 
   // The stages of step(), in order (world.cpp).
-  void kick(double h);
-  void drift(double h);
-  void compute_forces(double dt_history, bool refresh_gravity);
+  void kick_drift(double h, double dt);
+  void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick);
   void update_broadphase();
   void evaluate_contacts(double dt_history);
-  void accumulate_forces();
-  void evaluate_gravity(bool refresh);
-  void apply_drag();
+  void refresh_gravity();
+  void finish_forces(bool closing_kick);
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
+  // Threads for a loop over `items` (1 below the size where a parallel
+  // region costs more than it saves; results never depend on it).
+  int threads_for(std::size_t items, std::size_t min_items) const;
+  void resize_thread_buffers();
 };
 
 }  // namespace rubble
