@@ -7,3 +7,8 @@ target_link_libraries(bench_record PRIVATE rubble_engine rubble_options benchmar
 add_executable(bench_gravity bench_gravity.cpp)
 target_link_libraries(bench_gravity PRIVATE rubble_gravity rubble_gravity_baseline rubble_options
   benchmark::benchmark)
+add_executable(bench_step bench_step.cpp)
+target_include_directories(bench_step PRIVATE ${CMAKE_SOURCE_DIR}/engine/src)
+target_compile_definitions(bench_step PRIVATE RUBBLE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(bench_step PRIVATE rubble_io rubble_gravity rubble_options box2d::box2d
+  benchmark::benchmark)
