@@ -262,6 +262,7 @@ void print_text(const Row& r, const Options& o) {
   std::printf("  latency (ms): median %.4f  p99 %.4f  max %.4f\n", r.median_ms, r.p99_ms, r.max_ms);
   std::printf("  analysis hook (frame_stress, per output frame): %.3f ms\n", r.analysis_ms);
   std::printf("  state hash %016llx\n", static_cast<unsigned long long>(r.hash));
+  std::fflush(stdout);
 }
 
 void print_json(const Row& r, const Options& o) {
