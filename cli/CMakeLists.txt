@@ -8,6 +8,7 @@ add_executable(rubble
   cmd_analyze.cpp
   cmd_bench.cpp
   bench_gravity.cpp
+  bench_accuracy.cpp
   cmd_reproduce.cpp
   progress.cpp
   record_render.cpp)

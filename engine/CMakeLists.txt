@@ -54,7 +54,8 @@ target_link_libraries(rubble_io PUBLIC rubble_core PRIVATE rubble_options HDF5::
 add_library(rubble_analysis STATIC
   src/analysis/quadrons.cpp
   src/analysis/stress.cpp
-  src/analysis/metrics.cpp)
+  src/analysis/metrics.cpp
+  src/analysis/accuracy.cpp)
 target_include_directories(rubble_analysis PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -57,3 +57,4 @@ target_sources(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli/reproduce_cases.cp
   ${CMAKE_SOURCE_DIR}/cli/record_render.cpp ${CMAKE_SOURCE_DIR}/cli/progress.cpp)
 target_include_directories(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli)
 rubble_test(test_effects)
+rubble_test(test_accuracy)
