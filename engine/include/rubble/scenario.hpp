@@ -34,7 +34,8 @@ struct FormationSpec {
   double steps_per_collision = 30;    // dt = Hertz time / this (at the infall speed)
   double ke_threshold = 1e-6;         // static: KE < this * |initial potential energy|
   int stable_steps = 2000;            // ... and the contact network unchanged this long
-  double max_time = 0;                // (s) safety cap, 0 = 200 free-fall times
+  double network_tolerance = 1e-3;  // "unchanged": <= this fraction of contacts open/close per step
+  double max_time = 0;              // (s) safety cap, 0 = 200 free-fall times
 };
 
 // What the impact hits, how and how hard (paper Sec. 3.1-3.3).

@@ -27,25 +27,42 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// Hash of the load-bearing contact network: the sorted (i, j) list of
-// contacts between particles that both have >= 2 contacts. Rattlers resting
-// on a single neighbour flicker in and out of touch for a long time without
-// changing the packing, so they are left out of "the network did not change".
-std::uint64_t network_hash(std::span<const Contact> contacts, std::vector<int>& degree) {
+// The load-bearing contact network: the sorted (i, j) list of contacts
+// between particles that both have >= 2 contacts. Rattlers resting on a single
+// neighbour flicker in and out of touch for a long time without changing the
+// packing, so they are left out of "the network did not change".
+void load_bearing(std::span<const Contact> contacts, std::vector<int>& degree,
+                  std::vector<std::pair<int, int>>& out) {
   std::fill(degree.begin(), degree.end(), 0);
   for (const Contact& c : contacts) {
     ++degree[static_cast<std::size_t>(c.i)];
     ++degree[static_cast<std::size_t>(c.j)];
   }
-  std::uint64_t h = 14695981039346656037ull;
+  out.clear();
   for (const Contact& c : contacts) {
-    if (degree[static_cast<std::size_t>(c.i)] < 2 || degree[static_cast<std::size_t>(c.j)] < 2) {
-      continue;
+    if (degree[static_cast<std::size_t>(c.i)] >= 2 && degree[static_cast<std::size_t>(c.j)] >= 2) {
+      out.emplace_back(c.i, c.j);
     }
-    h = (h ^ static_cast<std::uint64_t>(c.i)) * 1099511628211ull;
-    h = (h ^ static_cast<std::uint64_t>(c.j)) * 1099511628211ull;
   }
-  return h;
+}
+
+// Contacts opened plus contacts closed between two sorted networks.
+std::size_t network_changes(const std::vector<std::pair<int, int>>& a,
+                            const std::vector<std::pair<int, int>>& b) {
+  std::size_t ia = 0, ib = 0, changes = 0;
+  while (ia < a.size() && ib < b.size()) {
+    if (a[ia] == b[ib]) {
+      ++ia;
+      ++ib;
+    } else if (a[ia] < b[ib]) {
+      ++ia;
+      ++changes;
+    } else {
+      ++ib;
+      ++changes;
+    }
+  }
+  return changes + (a.size() - ia) + (b.size() - ib);
 }
 
 double kinetic(const World& w) {
@@ -122,6 +139,7 @@ struct PhaseLimits {
   int stable_steps;
   double max_time;
   double min_time = 0;  // the collapse starts at rest: it is not static before it has fallen
+  double network_tolerance = 0;  // fraction of contacts that may change per step
 };
 
 // Steps until static; returns the steps taken.
@@ -129,7 +147,8 @@ std::int64_t settle(World& w, const std::string& phase, double u0, const PhaseLi
                     const std::function<void(const FormationStatus&)>& progress,
                     FormationReport& report) {
   std::vector<int> degree(static_cast<std::size_t>(w.size()));
-  std::uint64_t net = network_hash(w.contacts(), degree);
+  std::vector<std::pair<int, int>> net, now;
+  load_bearing(w.contacts(), degree, net);
   std::int64_t stable = 0, steps = 0;
   const double t_start = w.time();
   FormationStatus st;
@@ -137,9 +156,12 @@ std::int64_t settle(World& w, const std::string& phase, double u0, const PhaseLi
   while (true) {
     w.step();
     ++steps;
-    const std::uint64_t h = network_hash(w.contacts(), degree);
-    stable = h == net ? stable + 1 : 0;
-    net = h;
+    // "Unchanged": at most network_tolerance of the contacts opened or
+    // closed this step (0: none at all).
+    load_bearing(w.contacts(), degree, now);
+    const double allowed = lim.network_tolerance * static_cast<double>(now.size());
+    stable = static_cast<double>(network_changes(net, now)) <= allowed ? stable + 1 : 0;
+    std::swap(net, now);
     // KE is cheap (O(N)); checking it every 10 steps is plenty.
     if (steps % 10 == 0 || stable >= lim.stable_steps) {
       const double ratio = kinetic(w) / u0;
@@ -298,7 +320,8 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
   const double u0 = std::fabs(w.energies().gravitational);
   report.initial_potential = u0;
   const double max_time = f.max_time > 0 ? f.max_time : 200 * t_ff;
-  const PhaseLimits lim{f.ke_threshold, f.stable_steps, max_time};
+  PhaseLimits lim{f.ke_threshold, f.stable_steps, max_time};
+  lim.network_tolerance = f.network_tolerance;
   char buf[256];
   std::snprintf(buf, sizeof buf,
                 "setup: %zu particles, annulus %.1f..%.1f m, t_ff = %.4g s, drag %.3g 1/s, "

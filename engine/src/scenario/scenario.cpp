@@ -327,6 +327,8 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
         s.number("steps_per_collision", f.steps_per_collision, 5, 10000, "in [5, 10000]");
     f.ke_threshold = s.number("ke_threshold", f.ke_threshold, 1e-15, 1.0, "in [1e-15, 1]");
     f.stable_steps = s.integer("stable_steps", f.stable_steps, 1, 100000000);
+    f.network_tolerance =
+        s.number("network_tolerance", f.network_tolerance, 0.0, 0.1, "in [0, 0.1]");
     f.max_time = s.number("max_time", f.max_time, 0, 1e15, ">= 0 (s)");
     s.finish();
   }
