@@ -72,7 +72,7 @@ struct Options {
   int threads = 1;
   int repeat = 0;  // timing repetitions (minimum taken); 0: 1 quick, 2 full
   bool formation = true;
-  int formation_n = 100;
+  int formation_n = 0;  // 0: 100 quick, 150 full
 };
 
 // One setting: scenario keys appended to [run], [effects] or [formation].
@@ -175,18 +175,19 @@ Setting formation(std::string knob, std::string value, double soft, double spc) 
   return s;
 }
 
-// Formation is the slow part (N = 150 at the defaults takes minutes on a
-// loaded 2-core machine; the collapse dominates), so the reference is only
-// 5x the default's work (the Hertz time grows as E^(-2/5): soft 1e-4 needs
-// 2.5x the steps of 1e-5, 60 steps per collision 2x those of 30), and the
-// sweep runs only without --quick.
-std::vector<Setting> formation_settings() {
+// Formation is the slow part (hundreds of thousands of steps even for a
+// small N; the collapse dominates), so it runs on a small N and the
+// reference is only ~6x the default's work (the Hertz time grows as
+// E^(-2/5): soft 1e-4 needs 2.5x the steps of 1e-5, 60 steps per collision
+// 2x those of 30). A formation is chaotic: the deviations are differences
+// between two packings of the same particles, not a convergence series.
+std::vector<Setting> formation_settings(bool quick) {
   std::vector<Setting> s;
   s.push_back(formation("reference", "soft 1e-4, spc 60", 1e-4, 60));
   s.push_back(formation("soft_modulus_factor", "1e-5 (default)", 1e-5, 30));
-  s.push_back(formation("soft_modulus_factor", "1e-4", 1e-4, 30));
+  if (!quick) s.push_back(formation("soft_modulus_factor", "1e-4", 1e-4, 30));
   s.push_back(formation("steps_per_collision", "15", 1e-5, 15));
-  s.push_back(formation("steps_per_collision", "60", 1e-5, 60));
+  if (!quick) s.push_back(formation("steps_per_collision", "60", 1e-5, 60));
   return s;
 }
 
@@ -341,9 +342,9 @@ ImpactRun run_impact(const Setting& st, const Options& o, const std::string& agg
   return out;
 }
 
-void run_formation(const Setting& st, const Options& o, Row& row) {
+void run_formation(const Setting& st, const Options& o, int n, Row& row) {
   const Scenario sc =
-      parse_scenario(formation_text(st, o.formation_n, o.threads), "bench-accuracy-formation.toml");
+      parse_scenario(formation_text(st, n, o.threads), "bench-accuracy-formation.toml");
   FormationReport rep;
   const auto c0 = Clock::now();
   const double p0 = cpu_seconds();
@@ -517,7 +518,8 @@ void write_plot(const std::vector<Row>& rows, const std::string& path, const std
 
 void run(const Options& o) {
   if (o.threads < 1) throw Error("rubble bench accuracy: --threads must be >= 1");
-  if (o.formation_n < 8) throw Error("rubble bench accuracy: --formation-n must be >= 8");
+  if (o.formation_n != 0 && o.formation_n < 8)
+    throw Error("rubble bench accuracy: --formation-n must be >= 8");
   std::string aggregate = o.aggregate;
   std::string note;
   if (aggregate.empty()) {
@@ -609,20 +611,21 @@ void run(const Options& o) {
     }
   }
 
-  if (o.formation && !o.quick) {
+  const int formation_n = o.formation_n > 0 ? o.formation_n : (o.quick ? 100 : 150);
+  if (o.formation) {
     if (!o.json) {
       std::printf(
           "\nformation of N = %d (bi-disperse, seed 150): final packing against the "
           "reference (soft_modulus_factor 1e-4, 60 steps per collision)\n",
-          o.formation_n);
+          formation_n);
       print_header(true);
     }
     double fref_wall = 0, fref_fill = 0, fref_z = 0;
-    for (const Setting& st : formation_settings()) {
+    for (const Setting& st : formation_settings(o.quick)) {
       Row row;
       row.setting = st;
       try {
-        run_formation(st, o, row);
+        run_formation(st, o, formation_n, row);
         if (st.knob == "reference") {
           fref_wall = row.time;
           fref_fill = row.filling;
@@ -660,7 +663,7 @@ void add_bench_accuracy(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "accuracy", "Error against a reference and time of every accuracy knob (Pareto front)");
   cmd->add_flag("--quick", opts->quick,
-                "Small shipped aggregate (N = 500), fewer settings, no formation sweep");
+                "Small shipped aggregate (N = 500), fewer settings, formation of N = 100");
   cmd->add_flag("--json", opts->json, "One JSON object per row");
   cmd->add_option("-o,--out", opts->out_dir, "Folder for accuracy-<date>.csv and .png")
       ->capture_default_str();
@@ -671,7 +674,8 @@ void add_bench_accuracy(CLI::App& bench) {
   cmd->add_option("--repeat", opts->repeat,
                   "Timing repetitions per setting, the minimum is kept (0: 1 quick, 2 full)")
       ->capture_default_str();
-  cmd->add_option("--formation-n", opts->formation_n, "Particles of the formation sweep")
+  cmd->add_option("--formation-n", opts->formation_n,
+                  "Particles of the formation sweep (0: 100 with --quick, else 150)")
       ->capture_default_str();
   cmd->add_flag("!--no-formation", opts->formation, "Skip the formation sweep");
   cmd->callback([opts] { run(*opts); });
