@@ -58,3 +58,5 @@ target_sources(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli/reproduce_cases.cp
 target_include_directories(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli)
 rubble_test(test_effects)
 rubble_test(test_accuracy)
+rubble_test(test_bad_input)
+add_dependencies(test_bad_input rubble)
