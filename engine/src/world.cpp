@@ -38,8 +38,8 @@ void validate_effects(const Effects& e) {
   if (e.gravity_every < 1) {
     throw Error("effects.gravity_every = " + std::to_string(e.gravity_every) + ": must be >= 1");
   }
-  if (!(e.tree_theta > 0 && e.tree_theta <= 2)) {
-    throw Error("effects.tree_theta = " + std::to_string(e.tree_theta) + ": must be in (0, 2]");
+  if (!(e.tree_theta > 0 && e.tree_theta <= 1.5)) {
+    throw Error("effects.tree_theta = " + std::to_string(e.tree_theta) + ": must be in (0, 1.5]");
   }
   if (!(std::isfinite(e.viscous_damping) && e.viscous_damping >= 0)) {
     throw Error("effects.viscous_damping = " + std::to_string(e.viscous_damping) +

@@ -152,7 +152,7 @@ class World {
   // naming the field if the definition is invalid: capacity <= 0, dt not
   // > 0 or not finite, threads < 1, gravitational_constant < 0, a material
   // value out of range (validate() in rubble/material.hpp), or effects out
-  // of range (gravity_every < 1, tree_theta not in (0, 2], viscous_damping
+  // of range (gravity_every < 1, tree_theta not in (0, 1.5], viscous_damping
   // < 0, uniform_gravity not finite).
   explicit World(const WorldDef& def);
   ~World();

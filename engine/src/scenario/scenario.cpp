@@ -223,7 +223,7 @@ void read_effects(Section s, Effects& e) {
       s.string("gravity_method", e.gravity_method == GravityMethod::tree ? "tree" : "direct",
                {"tree", "direct"});
   e.gravity_method = method == "tree" ? GravityMethod::tree : GravityMethod::direct;
-  e.tree_theta = s.number("theta", e.tree_theta, 0.01, 2.0, "in [0.01, 2]");
+  e.tree_theta = s.number("theta", e.tree_theta, 0.01, 1.5, "in [0.01, 1.5]");
   e.gravity_every = s.integer("gravity_every", e.gravity_every, 1, 100000);
   const std::vector<double> ug =
       s.numbers("uniform_g", {e.uniform_gravity[0], e.uniform_gravity[1]}, 2, 2);
