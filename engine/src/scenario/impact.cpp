@@ -1,9 +1,9 @@
 // impact.cpp — resolving an [impact] table on a concrete aggregate.
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <numbers>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "rubble/aggregate.hpp"
 #include "rubble/error.hpp"
@@ -140,7 +140,8 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
         if (v > 0) loaded.push_back(v);
       }
       if (loaded.empty()) throw Error("impact: on_chain: the aggregate has no contacts");
-      std::nth_element(loaded.begin(), loaded.begin() + static_cast<std::ptrdiff_t>(loaded.size() / 2),
+      std::nth_element(loaded.begin(),
+                       loaded.begin() + static_cast<std::ptrdiff_t>(loaded.size() / 2),
                        loaded.end());
       median = loaded[loaded.size() / 2];
     }
