@@ -11,6 +11,7 @@
 #include <numbers>
 #include <vector>
 
+#include "rubble/binary_collision.hpp"
 #include "rubble/error.hpp"
 #include "rubble/world.hpp"
 #include "world_impl.hpp"
@@ -47,42 +48,14 @@ WorldDef free_def(int capacity, double dt, double restitution = 0.4) {
   return def;
 }
 
-struct BinaryResult {
-  double restitution = 0;
-  double duration = 0;     // s
-  double max_overlap = 0;  // m
-  double energy_in = 0, energy_out = 0;
-};
-
-// Head-on collision of spheres of radii r1, r2 at relative speed v, with dt a
-// fraction of the analytic Hertz time.
-BinaryResult head_on(double r1, double r2, double v, double restitution, double steps_per_contact) {
+// Head-on collision of spheres of radii r1, r2 at relative speed v, with dt
+// a fraction of the analytic Hertz time: the library's own experiment
+// (rubble collide), so the test checks exactly what users run.
+BinaryCollisionResult head_on(double r1, double r2, double v, double restitution,
+                              double steps_per_contact) {
   Material mat;
-  const double tc = hertz_contact_time(mat, r1, r2, v);
-  World w(free_def(2, tc / steps_per_contact, restitution));
-  // Start just apart so the first contact step is resolved.
-  const double gap = 0.25 * v * w.dt();
-  w.add_particle({.x = -r1 - gap, .y = 0, .radius = r1, .vx = 0.5 * v});
-  w.add_particle({.x = r2 + gap, .y = 0, .radius = r2, .vx = -0.5 * v});
-  BinaryResult res;
-  res.energy_in = w.energies().total();
-  int contact_steps = 0;
-  bool touched = false;
-  for (int k = 0; k < 100000; ++k) {
-    w.step();
-    if (!w.contacts().empty()) {
-      touched = true;
-      ++contact_steps;
-      res.max_overlap = std::max(res.max_overlap, w.contacts()[0].overlap);
-    } else if (touched) {
-      break;
-    }
-  }
-  const auto s = w.state();
-  res.restitution = (s.vx[1] - s.vx[0]) / v;
-  res.duration = contact_steps * w.dt();
-  res.energy_out = w.energies().total();
-  return res;
+  mat.restitution_n = mat.restitution_s = restitution;
+  return simulate_binary_collision(mat, 2 * r1, 2 * r2, v, steps_per_contact);
 }
 
 TEST(Contact, ElasticHeadOnMatchesHertz) {
@@ -91,12 +64,12 @@ TEST(Contact, ElasticHeadOnMatchesHertz) {
     for (auto [r1, r2] : {std::pair{5.0, 5.0}, std::pair{2.5, 5.0}}) {
       // 1000 steps per contact: counting contact steps resolves the duration
       // to 0.1%, well inside the 1% tolerance.
-      const BinaryResult res = head_on(r1, r2, v, 1.0, 1000);
+      const BinaryCollisionResult res = head_on(r1, r2, v, 1.0, 1000);
       const double tc = hertz_contact_time(mat, r1, r2, v);
       const double dmax = hertz_max_overlap(mat, r1, r2, v);
-      EXPECT_NEAR(res.duration / tc, 1.0, 0.01) << "v=" << v << " r1=" << r1;
-      EXPECT_NEAR(res.max_overlap / dmax, 1.0, 0.01) << "v=" << v << " r1=" << r1;
-      EXPECT_NEAR(res.energy_out / res.energy_in, 1.0, 1e-6) << "v=" << v << " r1=" << r1;
+      EXPECT_NEAR(res.duration_s / tc, 1.0, 0.01) << "v=" << v << " r1=" << r1;
+      EXPECT_NEAR(res.max_overlap_m / dmax, 1.0, 0.01) << "v=" << v << " r1=" << r1;
+      EXPECT_NEAR(res.energy_ratio, 1.0, 1e-6) << "v=" << v << " r1=" << r1;
       EXPECT_NEAR(res.restitution, 1.0, 1e-3);
     }
   }
@@ -108,7 +81,7 @@ TEST(Contact, RestitutionIsCalibratedOverTheSpeedRange) {
   // contact keeps it well inside the +-3% the paper's range requires.
   for (double v : {5e-3, 5e-2, 0.5, 5.0}) {
     for (auto [r1, r2] : {std::pair{5.0, 5.0}, std::pair{2.5, 5.0}}) {
-      const BinaryResult res = head_on(r1, r2, v, 0.4, 50);
+      const BinaryCollisionResult res = head_on(r1, r2, v, 0.4, 50);
       EXPECT_NEAR(res.restitution, 0.4, 0.4 * 0.03) << "v=" << v << " r1=" << r1;
     }
   }
@@ -117,7 +90,7 @@ TEST(Contact, RestitutionIsCalibratedOverTheSpeedRange) {
 TEST(Contact, DampingConstantReproducesRestitutionExactly) {
   // Finely resolved collisions hit the target to 0.2% for any restitution.
   for (double e : {0.1, 0.4, 0.8}) {
-    const BinaryResult res = head_on(5.0, 5.0, 0.05, e, 2000);
+    const BinaryCollisionResult res = head_on(5.0, 5.0, 0.05, e, 2000);
     EXPECT_NEAR(res.restitution, e, 2e-3 * e) << "e=" << e;
   }
 }
