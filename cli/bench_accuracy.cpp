@@ -162,9 +162,10 @@ std::vector<Setting> impact_settings(bool quick) {
     s.push_back(impact("combined", "dt 1/20, theta 0.7, k 10", 1.0 / 20, "tree", 0.7, 10));
     s.push_back(impact("combined", "dt 1/100, theta 0.5, k 5", 1.0 / 100, "tree", 0.5, 5));
   }
-  // The engine's defaults: the paper's dt, tree at theta 0.5, k = 1.
-  s.push_back(
-      impact("defaults", "dt_t0 2.66e-6, theta 0.5, k 1", 0, "tree", 0.5, 1, "dt_t0 = 2.66e-6"));
+  // The scenario defaults (rubble/scenario.hpp), whatever they are: no
+  // [run] dt key and no [effects] keys.
+  Setting d{"impact", "defaults", "scenario defaults", "", "", ""};
+  s.push_back(d);
   return s;
 }
 

@@ -32,7 +32,8 @@ struct Options {
   bool json = false;
   double alpha = 0.01, u_threshold = 0, chain_fraction = 0.5, s1 = 0.5, s2 = 0.3;
   double bin_width = 1.0, trace_threshold = 100;
-  int window_steps = 50, histogram_bins = 40;
+  double window_t0 = 1.33e-4;
+  int histogram_bins = 40;
   int impact_particle = -1;
   std::vector<double> impact_direction;
   double u_impact = 0;
@@ -379,7 +380,7 @@ void run_analyze(const Options& opt) {
     PropagationOptions po;
     po.alpha = opt.alpha;
     po.u_threshold = opt.u_threshold;
-    po.window_steps = opt.window_steps;
+    po.window_t0 = opt.window_t0;
     po.s1_fraction = opt.s1;
     po.s2_fraction = opt.s2;
     po.bin_width = opt.bin_width;
@@ -563,7 +564,7 @@ void add_analyze_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--s2", opt->s2, "eta: S2 = top fraction of dynamic shear max(|s12|, |s21|)")
       ->capture_default_str();
-  cmd->add_option("--window-steps", opt->window_steps, "u_w: T in steps")->capture_default_str();
+  cmd->add_option("--window-t0", opt->window_t0, "u_w: T in t0 units")->capture_default_str();
   cmd->add_option("--bin-width", opt->bin_width, "Chain speeds: distance bin width (l0 units)")
       ->capture_default_str();
   cmd->add_option("--trace-threshold", opt->trace_threshold, "P(|Tr(sigma0)| > this)")

@@ -215,7 +215,7 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   ps.u_impact = ip.u_impact;
   PropagationOptions po;
   po.alpha = sc.analysis.alpha;
-  po.window_steps = sc.analysis.window_steps;
+  po.window_t0 = sc.analysis.window_t0;
   po.s1_fraction = sc.analysis.eta_s1;
   po.s2_fraction = sc.analysis.eta_s2;
   PropagationAnalyzer an(ps, po);

@@ -211,13 +211,28 @@ TEST(AccuracyKnobs, GravityEveryFiveEvaluatesOnceInFiveSteps) {
   EXPECT_EQ(w.counters().gravity_evaluations, 1);
 }
 
-TEST(AccuracyKnobs, EveryStepByDefault) {
+TEST(AccuracyKnobs, ScenarioDefaultsAreParetoChoice) {
+  // No [run] dt key and no gravity_every: the defaults of rubble/scenario.hpp,
+  // dt = 1/50 of the Hertz time and gravity once in five steps.
   const Scenario sc = parse_scenario(scenario_text("", "gravity_method = \"direct\"\n"), "k.toml");
+  EXPECT_EQ(sc.effects.gravity_every, kDefaultGravityEvery);
+  World w = initial_world(sc, 1);
+  const RunPlan plan = plan_run(sc, w, 1);
+  EXPECT_NEAR(plan.steps_per_collision, 1 / kDefaultDtHertzFraction, 1e-9);
+  EXPECT_NE(plan.dt_source.find("(default)"), std::string::npos) << plan.dt_source;
+  w.reset_counters();
+  w.step(10);
+  // initial_world applies the scenario's effects, which invalidates the
+  // forces: one evaluation before the first kick, then at steps 5 and 10.
+  EXPECT_EQ(w.counters().gravity_evaluations, 1 + 2);
+}
+
+TEST(AccuracyKnobs, EveryStepWhenAsked) {
+  const Scenario sc = parse_scenario(
+      scenario_text("", "gravity_method = \"direct\"\ngravity_every = 1\n"), "k.toml");
   World w = initial_world(sc, 1);
   w.reset_counters();
   w.step(7);
-  // initial_world applies the scenario's effects, which invalidates the
-  // forces: one evaluation before the first kick, then one per step.
   EXPECT_EQ(w.counters().gravity_evaluations, 1 + 7);
   w.step(5);
   EXPECT_EQ(w.counters().gravity_evaluations, 1 + 12);

@@ -215,7 +215,8 @@ std::vector<double> speeds(const std::vector<double>& u, double v0) {
 
 TEST(Propagation, DistanceSectorsWindowSpeedEta) {
   const Cross c;
-  rubble::PropagationOptions opt;  // alpha = 0.01: u_th = 0.04; T = 50 steps
+  rubble::PropagationOptions opt;  // alpha = 0.01: u_th = 0.04
+  opt.window_t0 = 0.25;            // T = 50 steps of 0.01 s (t0 = 2 s)
   rubble::PropagationAnalyzer an(c.setup(), opt);
   const double rg = std::sqrt(20.0 / 9.0);
   EXPECT_NEAR(an.radius_of_gyration(), rg, 1e-15);
@@ -307,7 +308,7 @@ TEST(Propagation, DistanceSectorsWindowSpeedEta) {
   EXPECT_NEAR(B.D, DB, 1e-15);
   EXPECT_EQ(B.moving_sector[4], 1);  // (-2, 0) at 180 degrees
   EXPECT_NEAR(B.D_sector[4], 2 / rg, 1e-15);
-  // T = 50 * 0.01 / t0 = 0.25.
+  // T = 0.25 t0 = 50 steps of 0.01 s.
   EXPECT_NEAR(B.u_w, (DB - A.D) / 0.25, 1e-13);
   EXPECT_TRUE(std::isnan(B.eta));  // no stress in this frame
   EXPECT_EQ(B.sliding, -1);        // no contacts in this frame

@@ -221,12 +221,12 @@ StructureReport analyze_structure(const StructureInput& in, const StructureOptio
 // ------------------------------------------------------------- propagation
 
 struct PropagationOptions {
-  double alpha = 0.01;       // u_th = alpha * u_impact
-  double u_threshold = 0;    // > 0: absolute u_th (nondimensional), overrides alpha
-  int window_steps = 50;     // T of u_w, in steps
-  double s1_fraction = 0.5;  // S1: top fraction of pre-impact |Tr|
-  double s2_fraction = 0.3;  // S2: top fraction of dynamic shear max(|s12|, |s21|)
-  double bin_width = 1.0;    // chain-speed distance bins (units of l0)
+  double alpha = 0.01;         // u_th = alpha * u_impact
+  double u_threshold = 0;      // > 0: absolute u_th (nondimensional), overrides alpha
+  double window_t0 = 1.33e-4;  // T of u_w (t0 units; the paper's 50 steps of 2.66e-6 t0)
+  double s1_fraction = 0.5;    // S1: top fraction of pre-impact |Tr|
+  double s2_fraction = 0.3;    // S2: top fraction of dynamic shear max(|s12|, |s21|)
+  double bin_width = 1.0;      // chain-speed distance bins (units of l0)
 };
 
 // The pre-impact configuration and the impact.
@@ -289,7 +289,8 @@ struct FrameMetrics {
 //     sector 1 (index 0) spans [0, 45) degrees measured anticlockwise from the
 //     impact direction, sector k spans [45(k-1), 45k). A particle at r_impact
 //     belongs to sector 1. D_sector[k] uses only the particles of sector k.
-//   - u_w(tau) = (D(tau) - D(tau - T)) / T with T = window_steps * dt / t0;
+//   - u_w(tau) = (D(tau) - D(tau - T)) / T, T = window_t0 rounded to a whole
+//     number of steps (at least one);
 //     D(tau - T) is interpolated linearly between the bracketing frames.
 //   - eta = N(S1 n S2) / N(S2), S1 = top s1_fraction of pre-impact |Tr|,
 //     S2 = top s2_fraction of the dynamic shear max(|s12|, |s21|) of this
@@ -317,6 +318,7 @@ class PropagationAnalyzer {
   PropagationOptions options_;
   Units units_{};
   double dt_ = 0;
+  std::int64_t window_steps_ = 1;  // T in steps
   std::vector<std::uint8_t> s1_;
   std::vector<double> radius_;
   std::vector<std::int32_t> pre_coordination_;

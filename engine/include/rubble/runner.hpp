@@ -28,7 +28,7 @@ struct RunOptions {
 // What the run decided before stepping (also printed by --explain).
 struct RunPlan {
   double dt = 0;
-  std::string dt_source;           // e.g. "dt_t0 = 2.66e-06 (paper)"
+  std::string dt_source;           // e.g. "dt_hertz_fraction = 0.02 ... (default)"
   double steps_per_collision = 0;  // Hertz time of the lightest pair at the impact speed / dt
   std::int64_t total_steps = 0;
   Units units{};

@@ -55,12 +55,22 @@ struct ImpactSpec {
 };
 
 // How long and how finely to run.
+// Defaults of a scenario run, chosen on the measured accuracy/cost Pareto
+// front (README "What accuracy costs", `rubble bench accuracy`): 50 steps per
+// Hertz collision and gravity refreshed every 5 steps were 12.8x faster than
+// the tightest reference on the u_impact = 10 impact with a position error of
+// 4e-6 d, and 6x more accurate than the paper's step (~22 steps per collision).
+// A World built through the library keeps world.hpp's own defaults (k = 1).
+inline constexpr double kDefaultDtHertzFraction = 0.02;
+inline constexpr int kDefaultGravityEvery = 5;
+
 struct RunSpec {
   double duration_t0 = 0;        // (t0 units) ...
   double duration_s = 0;         // ... or seconds (exactly one)
   double dt_t0 = 0;              // dt in t0 units (the paper: 2.66e-6), or
   double dt_s = 0;               // dt in seconds, or
   double dt_hertz_fraction = 0;  // dt = this * Hertz time of the lightest pair at the impact speed
+                                 // (none given: kDefaultDtHertzFraction)
   int threads = 0;               // 0 = all cores
 };
 
@@ -77,7 +87,7 @@ struct AnalysisSpec {
   double chain_fraction = 0.5;  // force chains: |Tr(sigma0)| above this quantile (median)
   double eta_s1 = 0.5;          // eta: S1 = top 50% of pre-impact |Tr|
   double eta_s2 = 0.3;          // eta: S2 = top 30% of dynamic shear
-  int window_steps = 50;        // u_w(tau): T in steps
+  double window_t0 = 1.33e-4;   // u_w(tau): T (t0 units; the paper: 1.33e-4)
 };
 
 // One requested rendering (a [[render]] table).
@@ -101,8 +111,8 @@ struct Scenario {
   std::uint64_t seed = 1;
   ParticleSpec particles;
   Material material;
-  bool material_given = false;  // the file has a [material] table
-  Effects effects;              // with per-kind defaults (see README)
+  bool material_given = false;                             // the file has a [material] table
+  Effects effects{.gravity_every = kDefaultGravityEvery};  // see README
   FormationSpec formation;
   ImpactSpec impact;
   RunSpec run;

@@ -255,7 +255,9 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
     throw Error("PropagationAnalyzer: units t0, v0 and l0 must be positive");
   }
   if (!(options_.bin_width > 0)) throw Error("PropagationAnalyzer: bin_width must be positive");
-  if (options_.window_steps < 1) throw Error("PropagationAnalyzer: window_steps must be >= 1");
+  if (!(options_.window_t0 > 0)) throw Error("PropagationAnalyzer: window_t0 must be positive");
+  window_steps_ =
+      std::max<std::int64_t>(1, std::llround(options_.window_t0 * units_.t0 / setup.dt));
 
   impact_x_ = setup.x[setup.impact_particle];
   impact_y_ = setup.y[setup.impact_particle];
@@ -361,7 +363,7 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
 
   // u_w: D one window earlier, interpolated linearly in steps between frames.
   f.u_w = kNaN;
-  const std::int64_t back = frame.step - options_.window_steps;
+  const std::int64_t back = frame.step - window_steps_;
   if (!frames_.empty() && back >= frames_.front().step) {
     std::size_t k = frames_.size() - 1;
     while (frames_[k].step > back) --k;  // frames_[k].step <= back < next
@@ -374,7 +376,7 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
           static_cast<double>(back - frames_[k].step) / static_cast<double>(s1 - frames_[k].step);
       d_back = frames_[k].D + w * (d1 - frames_[k].D);
     }
-    const double window = options_.window_steps * dt_ / units_.t0;
+    const double window = static_cast<double>(window_steps_) * dt_ / units_.t0;
     f.u_w = (f.D - d_back) / window;
   }
 

@@ -17,9 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The paper's step: 50 steps = 1.33e-4 t0 (Sec. 3.3).
-constexpr double kPaperDtT0 = 2.66e-6;
-
 int resolve_threads(const Scenario& sc, int requested) {
   if (requested > 0) return requested;
   if (sc.run.threads > 0) return sc.run.threads;
@@ -100,15 +97,17 @@ RunPlan plan_run(const Scenario& sc, const World& w, int threads) {
   if (r.dt_s > 0) {
     plan.dt = r.dt_s;
     plan.dt_source = fmt("dt_s = %.4g s", r.dt_s);
-  } else if (r.dt_hertz_fraction > 0) {
-    plan.dt = r.dt_hertz_fraction * t_c;
-    plan.dt_source =
-        fmt("dt_hertz_fraction = %.4g of the lightest pair's Hertz time", r.dt_hertz_fraction);
+  } else if (r.dt_t0 > 0) {
+    plan.dt = r.dt_t0 * plan.units.t0;
+    plan.dt_source = fmt("dt_t0 = %.4g", r.dt_t0);
   } else {
-    const double f = r.dt_t0 > 0 ? r.dt_t0 : kPaperDtT0;
-    plan.dt = f * plan.units.t0;
-    plan.dt_source =
-        fmt(r.dt_t0 > 0 ? "dt_t0 = %.4g" : "dt_t0 = %.4g (the paper's step, default)", f);
+    const bool given = r.dt_hertz_fraction > 0;
+    const double f = given ? r.dt_hertz_fraction : kDefaultDtHertzFraction;
+    plan.dt = f * t_c;
+    plan.dt_source = fmt(given ? "dt_hertz_fraction = %.4g of the lightest pair's Hertz time"
+                               : "dt_hertz_fraction = %.4g of the lightest pair's Hertz time "
+                                 "(default)",
+                         f);
   }
   plan.steps_per_collision = t_c / plan.dt;
   double duration = r.duration_s;

@@ -413,7 +413,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     a.chain_fraction = s.number("chain_fraction", a.chain_fraction, 0.0, 0.999, "in [0, 1)");
     a.eta_s1 = s.number("eta_s1", a.eta_s1, 0.001, 1.0, "in (0, 1]");
     a.eta_s2 = s.number("eta_s2", a.eta_s2, 0.001, 1.0, "in (0, 1]");
-    a.window_steps = s.integer("window_steps", a.window_steps, 1, 1000000);
+    a.window_t0 = s.number("window_t0", a.window_t0, 1e-9, 1e3, "in (0, 1000] (t0)");
     s.finish();
   }
   if (const toml::node* n = root.get("render")) {
