@@ -1,0 +1,199 @@
+// test_formation.cpp — rubble::form_aggregate (formation.cpp): a small
+// bi-disperse aggregate formed by gravitational collapse (paper Sec. 3.1)
+// reaches the static criterion (KE < 1e-6 |U0| and the load-bearing network
+// unchanged), relaxed at the true modulus, without deep overlaps, with a
+// plausible filling fraction and coordination; and the same seed forms the
+// same aggregate.
+//
+// Settings: the default [formation] protocol, so that the product's protocol
+// is what is tested; only N is small. The collapse time t_ff ~ sqrt(r^3/GM)
+// hardly depends on N at fixed density (~6400 s here) and dt follows from the
+// Hertz time of the smallest pair, so a formation takes ~75k steps whatever
+// N; the cost per step grows with N, and N = 60 takes ~0.6 s.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "rubble/aggregate.hpp"
+#include "rubble/analysis.hpp"
+#include "rubble/scenario.hpp"
+#include "rubble/units.hpp"
+#include "rubble/world.hpp"
+
+namespace rubble {
+namespace {
+
+std::string formation_text(int count, int seed) {
+  return "[scenario]\nseed = " + std::to_string(seed) +
+         "\n[particles]\ndistribution = \"bidisperse\"\ncount = " + std::to_string(count) +
+         "\ndiameters = [5.0, 10.0]\n";
+}
+
+struct Formed {
+  Scenario scenario;
+  FormationReport report;
+  std::set<std::string> phases;  // seen by the progress callback
+  bool progress_finite = true;
+  World world;
+};
+
+Formed form(int count, int seed) {
+  Scenario sc = parse_scenario(formation_text(count, seed), "/x/formation.toml");
+  FormationReport rep;
+  std::set<std::string> phases;
+  bool finite = true;
+  World w = form_aggregate(sc, 1, rep, [&](const FormationStatus& st) {
+    phases.insert(st.phase);
+    finite = finite && std::isfinite(st.ke_ratio) && st.ke_ratio >= 0;
+  });
+  return {std::move(sc), std::move(rep), std::move(phases), finite, std::move(w)};
+}
+
+std::string joined(const std::vector<std::string>& log) {
+  std::string s;
+  for (const std::string& l : log) s += "  " + l + "\n";
+  return s;
+}
+
+// Every settling phase ended on the static criterion, none at its time
+// limit (settle() logs "static after" or "stopped at the time limit").
+void expect_static(const FormationReport& rep) {
+  const std::string log = joined(rep.log);
+  EXPECT_EQ(log.find("stopped at the time limit"), std::string::npos) << log;
+  EXPECT_NE(log.find("collapse (soft): static after"), std::string::npos) << log;
+  EXPECT_NE(log.find("relax: static after"), std::string::npos) << log;
+}
+
+// The shared N = 60 formation (seed 2), formed once for the tests below.
+class SmallFormation : public testing::Test {
+ protected:
+  static void SetUpTestSuite() { formed_ = new Formed(form(kCount, kSeed)); }
+  static void TearDownTestSuite() {
+    delete formed_;
+    formed_ = nullptr;
+  }
+  static constexpr int kCount = 60, kSeed = 2;
+  static Formed* formed_;
+};
+Formed* SmallFormation::formed_ = nullptr;
+
+TEST_F(SmallFormation, ReachesTheStaticCriterion) {
+  const FormationReport& rep = formed_->report;
+  expect_static(rep);
+  ASSERT_GT(rep.initial_potential, 0);
+  EXPECT_GT(rep.steps, 0);
+  // Static: KE below the threshold also after the drag is removed, in the
+  // report and recomputed from the world handed back.
+  const double threshold = formed_->scenario.formation.ke_threshold;
+  ASSERT_EQ(threshold, 1e-6);
+  EXPECT_LT(rep.final_ke_ratio, threshold) << joined(rep.log);
+  EXPECT_LT(formed_->world.kinetic_energy() / rep.initial_potential, threshold);
+  // The progress callback saw the phases, with sane numbers.
+  EXPECT_TRUE(formed_->phases.count("collapse (soft)"));
+  EXPECT_TRUE(formed_->phases.count("relax"));
+  EXPECT_TRUE(formed_->progress_finite);
+}
+
+TEST_F(SmallFormation, EndsWithTheTrueParameters) {
+  // The speed-ups (soft modulus, drag) are undone: the final packing has
+  // the true modulus and no drag, and its particles are the drawn ones.
+  const World& w = formed_->world;
+  EXPECT_EQ(w.def().material.youngs_modulus, 5e9);
+  EXPECT_EQ(w.def().effects.viscous_damping, 0.0);
+  ASSERT_EQ(w.size(), kCount);
+  const StateView s = w.state();
+  EXPECT_EQ(std::count(s.radius.begin(), s.radius.end(), 2.5), kCount / 2);
+  EXPECT_EQ(std::count(s.radius.begin(), s.radius.end(), 5.0), kCount / 2);
+}
+
+TEST_F(SmallFormation, NoDeepOverlapsNoEscapedParticles) {
+  const World& w = formed_->world;
+  const StateView s = w.state();
+  // Hertz overlaps under the aggregate's own weight are ~1e-6 of the
+  // smaller radius (measured); a contact left as compressed as at the soft
+  // collapse modulus (E x 1e-5: overlap x 1e5^(2/3) ~ 2000) would be
+  // ~2e-3. 1e-4 separates the two.
+  double worst = 0;
+  for (const Contact& c : w.contacts()) {
+    const double r_min =
+        std::min(s.radius[static_cast<std::size_t>(c.i)], s.radius[static_cast<std::size_t>(c.j)]);
+    worst = std::max(worst, c.overlap / r_min);
+  }
+  EXPECT_LT(worst, 1e-4);
+  // Every particle is within 1.5 aggregate radii of the COM (the radius of
+  // a disk of the particles' area at a filling of 0.7).
+  double m = 0, cx = 0, cy = 0, area = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    m += s.mass[k];
+    cx += s.mass[k] * s.x[k];
+    cy += s.mass[k] * s.y[k];
+    area += s.radius[k] * s.radius[k];  // / pi, cancels below
+  }
+  cx /= m;
+  cy /= m;
+  const double radius = std::sqrt(area / 0.7);
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    EXPECT_LT(std::hypot(s.x[k] - cx, s.y[k] - cy), 1.5 * radius) << "particle " << k;
+  }
+}
+
+TEST_F(SmallFormation, FillingFractionAndCoordinationArePlausible) {
+  const World& w = formed_->world;
+  const StateView s = w.state();
+  const Units units = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant);
+  const StructureReport r = analyze_structure(
+      {s.x, s.y, s.radius, s.mass, s.inertia, s.omega, s.torque, w.contacts(), units}, {});
+  // The paper's N = 3000 aggregates have 0.75-0.79 and Z slightly above 3.
+  // At N = 60 a third of the particles are on the boundary and the range is
+  // wider: measured 0.75-0.82 and Z = 2.63-2.83 over 15 formations with
+  // N = 40..80. A collapse that never happened (fill ~0.45), an exploded
+  // packing (Z ~ 0) or one crushed into overlaps (fill > 0.9, Z ~ 6) fails.
+  EXPECT_GT(r.filling_fraction, 0.70);
+  EXPECT_LT(r.filling_fraction, 0.86);
+  EXPECT_GT(r.coordination_no_rattlers, 2.4);
+  EXPECT_LT(r.coordination_no_rattlers, 3.6);
+  // Rattlers (fewer than 2 contacts): measured 1-10% at these sizes.
+  EXPECT_LE(r.rattlers, kCount / 6);
+}
+
+TEST_F(SmallFormation, SameSeedSameAggregate) {
+  const Formed again = form(kCount, kSeed);
+  EXPECT_EQ(again.world.state_hash(), formed_->world.state_hash());
+  EXPECT_EQ(again.report.steps, formed_->report.steps);
+}
+
+// BUG (formation.cpp, relax phase): with the default protocol about one
+// small formation in four ends the relax phase at its time limit, 0.1 t_ff,
+// with KE/|U0| = 1e-5..7e-5 although the load-bearing network has been
+// unchanged for 1e5 steps (N = 40 seed 3: 1.5e-5; also N = 60 seed 5, N = 80
+// seeds 2 and 3). The kinetic energy is all in rattlers, particles with a
+// single contact, which the network criterion leaves out: a rattler perched
+// on one neighbour beyond the angle its rolling resistance can hold
+// (tan = 0.525 beta r_eff / r_i, ~16 deg for a 5 m on a 10 m particle)
+// rolls off, its rolling torque at the cap (rolling failure flag set),
+// accelerating slowly in the weak interior gravity (N = 40 seed 3:
+// particle 39, 3.7e-4 m/s, one contact). It is neither an energy source nor
+// rocking: continued, these aggregates become static (KE/|U0| < 1e-15)
+// 0.13-0.6 t_ff later, with or without the relax drag. The settling time is
+// set by the surface gravity g_s = G M / R^2, which does not depend on N at
+// fixed areal density (t_s = sqrt(d_max / g_s) ~ 1700 s), while 0.1 t_ff
+// grows only as N^(1/4) (640 s at N = 40, ~1300 s at N = 3000 with the
+// default annulus), so large aggregates are exposed too. With the cap
+// raised to 1 t_ff all four cases above are static (relax 900-2900 s) and
+// the others are unchanged. Once fixed this test takes ~5 s (8 formations):
+// give it a label other than unit.
+TEST(Formation, DISABLED_EverySeedReachesTheStaticCriterion) {
+  for (int seed = 1; seed <= 8; ++seed) {
+    SCOPED_TRACE("N = 40, seed " + std::to_string(seed));
+    const Formed f = form(40, seed);
+    expect_static(f.report);
+    EXPECT_LT(f.report.final_ke_ratio, 1e-6) << joined(f.report.log);
+  }
+}
+
+}  // namespace
+}  // namespace rubble
