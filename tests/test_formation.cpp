@@ -68,40 +68,31 @@ void expect_static(const FormationReport& rep) {
   EXPECT_NE(log.find("relax: static after"), std::string::npos) << log;
 }
 
-// The shared N = 60 formation (seed 2), formed once for the tests below.
-class SmallFormation : public testing::Test {
- protected:
-  static void SetUpTestSuite() { formed_ = new Formed(form(kCount, kSeed)); }
-  static void TearDownTestSuite() {
-    delete formed_;
-    formed_ = nullptr;
-  }
-  static constexpr int kCount = 60, kSeed = 2;
-  static Formed* formed_;
-};
-Formed* SmallFormation::formed_ = nullptr;
+// The checks of one formation, each a function so that a single
+// formation serves them all (CTest runs every test in its own process).
+constexpr int kCount = 60;
 
-TEST_F(SmallFormation, ReachesTheStaticCriterion) {
-  const FormationReport& rep = formed_->report;
+void check_reaches_the_static_criterion(const Formed& formed) {
+  const FormationReport& rep = formed.report;
   expect_static(rep);
   ASSERT_GT(rep.initial_potential, 0);
   EXPECT_GT(rep.steps, 0);
   // Static: KE below the threshold also after the drag is removed, in the
   // report and recomputed from the world handed back.
-  const double threshold = formed_->scenario.formation.ke_threshold;
+  const double threshold = formed.scenario.formation.ke_threshold;
   ASSERT_EQ(threshold, 1e-6);
   EXPECT_LT(rep.final_ke_ratio, threshold) << joined(rep.log);
-  EXPECT_LT(formed_->world.kinetic_energy() / rep.initial_potential, threshold);
+  EXPECT_LT(formed.world.kinetic_energy() / rep.initial_potential, threshold);
   // The progress callback saw the phases, with sane numbers.
-  EXPECT_TRUE(formed_->phases.count("collapse (soft)"));
-  EXPECT_TRUE(formed_->phases.count("relax"));
-  EXPECT_TRUE(formed_->progress_finite);
+  EXPECT_TRUE(formed.phases.count("collapse (soft)"));
+  EXPECT_TRUE(formed.phases.count("relax"));
+  EXPECT_TRUE(formed.progress_finite);
 }
 
-TEST_F(SmallFormation, EndsWithTheTrueParameters) {
+void check_ends_with_the_true_parameters(const Formed& formed) {
   // The speed-ups (soft modulus, drag) are undone: the final packing has
   // the true modulus and no drag, and its particles are the drawn ones.
-  const World& w = formed_->world;
+  const World& w = formed.world;
   EXPECT_EQ(w.def().material.youngs_modulus, 5e9);
   EXPECT_EQ(w.def().effects.viscous_damping, 0.0);
   ASSERT_EQ(w.size(), kCount);
@@ -110,8 +101,8 @@ TEST_F(SmallFormation, EndsWithTheTrueParameters) {
   EXPECT_EQ(std::count(s.radius.begin(), s.radius.end(), 5.0), kCount / 2);
 }
 
-TEST_F(SmallFormation, NoDeepOverlapsNoEscapedParticles) {
-  const World& w = formed_->world;
+void check_no_deep_overlaps_no_escaped_particles(const Formed& formed) {
+  const World& w = formed.world;
   const StateView s = w.state();
   // Hertz overlaps under the aggregate's own weight are ~1e-6 of the
   // smaller radius (measured); a contact left as compressed as at the soft
@@ -141,8 +132,8 @@ TEST_F(SmallFormation, NoDeepOverlapsNoEscapedParticles) {
   }
 }
 
-TEST_F(SmallFormation, FillingFractionAndCoordinationArePlausible) {
-  const World& w = formed_->world;
+void check_filling_fraction_and_coordination(const Formed& formed) {
+  const World& w = formed.world;
   const StateView s = w.state();
   const Units units = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant);
   const StructureReport r = analyze_structure(
@@ -160,10 +151,32 @@ TEST_F(SmallFormation, FillingFractionAndCoordinationArePlausible) {
   EXPECT_LE(r.rattlers, kCount / 6);
 }
 
-TEST_F(SmallFormation, SameSeedSameAggregate) {
-  const Formed again = form(kCount, kSeed);
-  EXPECT_EQ(again.world.state_hash(), formed_->world.state_hash());
-  EXPECT_EQ(again.report.steps, formed_->report.steps);
+TEST(Formation, SmallBidisperseAggregateIsStatic) {
+  const Formed formed = form(kCount, 2);
+  {
+    SCOPED_TRACE("static criterion");
+    check_reaches_the_static_criterion(formed);
+  }
+  {
+    SCOPED_TRACE("true parameters");
+    check_ends_with_the_true_parameters(formed);
+  }
+  {
+    SCOPED_TRACE("overlaps, escaped particles");
+    check_no_deep_overlaps_no_escaped_particles(formed);
+  }
+  {
+    SCOPED_TRACE("filling fraction, coordination");
+    check_filling_fraction_and_coordination(formed);
+  }
+}
+
+TEST(Formation, SameSeedSameAggregate) {
+  // N = 40 (seed 2 is static), the cheapest size the protocol allows.
+  const Formed a = form(40, 2), b = form(40, 2);
+  EXPECT_EQ(a.world.state_hash(), b.world.state_hash());
+  EXPECT_EQ(a.report.steps, b.report.steps);
+  EXPECT_EQ(a.report.log, b.report.log);
 }
 
 // BUG (formation.cpp, relax phase): with the default protocol about one
