@@ -361,26 +361,27 @@ TEST(Stability, GrazingContactsStayFinite) {
 
 // --- a time step too large for the stiffest contact ----------------------------
 
-// Two spheres meeting head-on at 5 m/s with dt = 3 Hertz collision times:
-// step() refuses with the step, the pair and a safe dt, instead of
-// exploding; the safe dt it names then runs the same collision cleanly
-// (restitution within 2% of eps_n = 0.4).
+// Two spheres (d = 5 m) meeting head-on at speed v (5 m/s unless told), their
+// surfaces `gap` apart on each side at the start.
 struct HeadOn {
   double overlap = 0;      // max overlap / r_eff
   double restitution = 0;  // separation / approach speed
 };
 
-HeadOn head_on_at(double dt) {
-  const double r = 2.5, v = 5.0;
+HeadOn head_on_at(double dt, double v = 5.0, double gap = 0.01) {
+  const double r = 2.5;
   WorldDef def = default_world_def();
   def.capacity = 2;
   def.dt = dt;
   def.effects.gravity = GravityMode::none;
   World w(def);
-  w.add_particle({.x = -r - 0.01, .y = 0, .radius = r, .vx = 0.5 * v});
-  w.add_particle({.x = r + 0.01, .y = 0, .radius = r, .vx = -0.5 * v});
+  w.add_particle({.x = -r - gap, .y = 0, .radius = r, .vx = 0.5 * v});
+  w.add_particle({.x = r + gap, .y = 0, .radius = r, .vx = -0.5 * v});
   HeadOn res;
-  for (int k = 0; k < 100000 && w.time() < 0.3; ++k) {
+  // Until well after the collision: the gap closes in 2 gap / v, the contact
+  // lasts t_c (< 0.1 s at 0.05 m/s).
+  const double until = 2 * gap / v + 0.3;
+  for (int k = 0; k < 100000 && w.time() < until; ++k) {
     w.step();
     res.overlap = std::max(res.overlap, max_overlap_over_reff(w));
   }
@@ -388,15 +389,22 @@ HeadOn head_on_at(double dt) {
   return res;
 }
 
-TEST(Stability, TooLargeTimeStepIsReported) {
-  const double t_c = hertz_contact_time(Material{}, 2.5, 2.5, 5.0);
-  std::string message;
+// The message of the Error a head-on collision at this dt throws ("" if none).
+std::string head_on_error(double dt, double v = 5.0, double gap = 0.01) {
   try {
-    head_on_at(3 * t_c);
+    head_on_at(dt, v, gap);
   } catch (const Error& e) {
-    message = e.what();
+    return e.what();
   }
-  ASSERT_FALSE(message.empty()) << "dt = 3 t_c was not detected";
+  return "";
+}
+
+// The message names the step, the pair, "too large" and a safe dt below a
+// tenth of the collision time, and that dt runs the collision cleanly
+// (restitution within 2% of eps_n = 0.4: 30 steps per collision resolve it
+// to ~1%, see test_world).
+void expect_clear_dt_report(const std::string& message, double t_c, double v) {
+  ASSERT_FALSE(message.empty()) << "not detected";
   EXPECT_NE(message.find("step "), std::string::npos) << message;
   EXPECT_NE(message.find("particles 0 and 1"), std::string::npos) << message;
   EXPECT_NE(message.find("too large"), std::string::npos) << message;
@@ -404,33 +412,69 @@ TEST(Stability, TooLargeTimeStepIsReported) {
   ASSERT_NE(at, std::string::npos) << message;
   const double safe = std::stod(message.substr(at + 16));
   EXPECT_GT(safe, 0);
-  EXPECT_LT(safe, t_c / 10);
+  EXPECT_LT(safe, t_c / 10) << message;
   HeadOn ok;
-  ASSERT_NO_THROW(ok = head_on_at(safe));
+  ASSERT_NO_THROW(ok = head_on_at(safe, v)) << "the safe dt " << safe << " is refused";
   EXPECT_NEAR(ok.restitution, 0.4, 0.02 * 0.4);
 }
 
-// Known gap (disabled until the engine checks it): with dt between ~0.5 and
-// ~1.5 collision times the overlap never reaches the 10%-of-radius alarm,
-// yet velocity Verlet is unstable for the contact (dt * sqrt(S_n / m_eff)
-// > 2) and the pair flies apart with restitution 2.6 .. 50 (energy x6 ..
-// x2500), silently. Measured on this head-on pair: dt = t_c gives
-// restitution 17.8 and no error. A per-contact check of
-// dt * sqrt(S_n / m_eff) (S_n = dF/d(delta), already computed by the
-// kernel) against ~1.5 would catch it; the test then passes.
-TEST(Stability, DISABLED_TimeStepNearTheCollisionTimeIsReported) {
+// dt = 3 Hertz collision times: the overlap alarm (10% of the radius).
+TEST(Stability, TooLargeTimeStepIsReported) {
   const double t_c = hertz_contact_time(Material{}, 2.5, 2.5, 5.0);
-  for (double f : {0.5, 0.7, 1.0, 1.5}) {
-    SCOPED_TRACE("dt = " + std::to_string(f) + " t_c");
-    bool reported = false;
-    HeadOn res;
-    try {
-      res = head_on_at(f * t_c);
-    } catch (const Error&) {
-      reported = true;
+  expect_clear_dt_report(head_on_error(3 * t_c), t_c, 5.0);
+}
+
+// With dt between ~0.35 and ~1.5 collision times the overlap stays below the
+// 10% alarm, yet velocity Verlet is unstable for the contact
+// (dt * sqrt(S_n / m_eff) > 2 at the deepest overlap) and, unchecked, the
+// pair flew apart with restitution 1.1 .. 50 (dt = t_c: 17.8). The omega dt
+// check (kMaxOmegaDt = 1, contact_kernel.hpp) refuses these steps, at the
+// slowest and the fastest impact speed of the paper.
+TEST(Stability, TimeStepNearTheCollisionTimeIsReported) {
+  for (double v : {0.05, 5.0}) {
+    const double t_c = hertz_contact_time(Material{}, 2.5, 2.5, v);
+    for (double f : {0.4, 0.5, 0.7, 1.0, 1.5}) {
+      SCOPED_TRACE("v = " + std::to_string(v) + " m/s, dt = " + std::to_string(f) + " t_c");
+      const std::string message = head_on_error(f * t_c, v);
+      EXPECT_EQ(message.find("overlap by 10"), std::string::npos) << "not the overlap alarm";
+      EXPECT_NE(message.find("omega dt = "), std::string::npos) << message;
+      expect_clear_dt_report(message, t_c, v);
     }
-    // Either refused, or physically sane (never more elastic than eps_n).
-    EXPECT_TRUE(reported || res.restitution <= 0.45) << "restitution " << res.restitution;
+  }
+}
+
+// Both sides of the bound, for every phase of the first touch within a step
+// (the overlap the check first sees depends on it): dt <= t_c / 5 is never
+// refused, and whatever runs unrefused stays dissipative and near eps_n =
+// 0.4: restitution in (0.3, 0.55] (measured 0.32 .. 0.51 for dt <= 0.27 t_c,
+// coarse steps); a bound of 1.5 instead of 1 would let dt = 0.35 t_c run
+// with restitution 0.57 .. 0.98.
+TEST(Stability, TimeStepBoundRefusesOnlyUnstableContacts) {
+  for (double v : {0.05, 5.0}) {
+    const double t_c = hertz_contact_time(Material{}, 2.5, 2.5, v);
+    for (double f : {0.1, 0.2, 0.25, 0.3, 0.35, 0.4, 0.6}) {
+      for (int phase = 0; phase < 8; ++phase) {
+        const double dt = f * t_c;
+        // The gap closes after 3 + phase/8 steps.
+        const double gap = 0.5 * v * dt * (3 + phase / 8.0);
+        SCOPED_TRACE("v = " + std::to_string(v) + " m/s, dt = " + std::to_string(f) +
+                     " t_c, phase " + std::to_string(phase) + "/8");
+        bool refused = false;
+        HeadOn res;
+        try {
+          res = head_on_at(dt, v, gap);
+        } catch (const Error&) {
+          refused = true;
+        }
+        if (f <= 0.2) {
+          EXPECT_FALSE(refused);
+        }
+        if (!refused) {
+          EXPECT_LE(res.restitution, 0.55);
+          EXPECT_GT(res.restitution, 0.3);
+        }
+      }
+    }
   }
 }
 

@@ -31,6 +31,7 @@ struct alignas(64) Block {
   // Results.
   double nx[kBlock], ny[kBlock], delta[kBlock], fn[kBlock], ft[kBlock], mr[kBlock];
   double ds[kBlock], dr[kBlock], flags[kBlock], frac[kBlock], un[kBlock];
+  double excess[kBlock];  // S_n - max_stiffness_per_mass * m_eff (> 0: dt too large)
   double fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock];
 };
 
@@ -108,6 +109,8 @@ void compute_block(const ContactParams& cp, double dt_h, int m, Block& b) {
     b.flags[k] = flags;
     b.frac[k] = delta / std::min(ri, rj);
     b.un[k] = u_n;
+    // The omega dt check without a division: S_n / m_eff > limit.
+    b.excess[k] = s_n - cp.max_stiffness_per_mass * m_eff;
     // Force of j on i, F_ij = -fn n + ft t, and the torques (contact.hpp).
     b.fx[k] = -fn * nx + ft * tx;
     b.fy[k] = -fn * ny + ft * ty;
@@ -134,6 +137,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
                   double dt_h, KernelOutput& out) {
   out.count = 0;
   out.sliding = out.rolling = 0;
+  out.stiffness_excess = -INFINITY;
   if (pairs.empty()) return;
   // Merge-join cursor into the previous contacts (both sorted by (i, j)).
   const Contact* hist = std::lower_bound(
@@ -142,6 +146,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
   const Contact* hist_end = prev.data() + prev.size();
 
   Block b;
+  double excess = -INFINITY;
   const std::size_t n_pairs = pairs.size();
   for (std::size_t first = 0; first < n_pairs; first += kBlock) {
     const std::size_t last = std::min(n_pairs, first + kBlock);
@@ -193,6 +198,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
     // 3. Contacts and pair forces, in pair order.
     for (int k = 0; k < m; ++k) {
       if (b.frac[k] > out.worst.fraction) out.worst = {b.frac[k], b.i[k], b.j[k], b.un[k]};
+      excess = std::max(excess, b.excess[k]);
       const auto flags = static_cast<std::uint32_t>(b.flags[k]);
       if constexpr (kWithFailures) {
         out.sliding += (flags & kSliding) ? 1 : 0;
@@ -213,6 +219,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       out.forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
     }
   }
+  out.stiffness_excess = excess;
 }
 template <bool kF, bool kR, bool kT>
 void packed_pass(const ContactParams& cp, const KernelBody* bodies,

@@ -23,6 +23,7 @@
 // exactly "rotating the spring into the new tangent plane" (magnitude kept).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <span>
 
@@ -41,7 +42,23 @@ struct ContactParams {
   // Overlap beyond this fraction of the smaller radius means dt is far too
   // large (physical overlaps stay below ~3% even at 5 m/s).
   double max_overlap_fraction = 0.1;
+  // Stability of velocity Verlet for the contact: omega dt <= kMaxOmegaDt,
+  // omega = sqrt(S_n / m_eff), as S_n <= max_stiffness_per_mass * m_eff with
+  // max_stiffness_per_mass = (kMaxOmegaDt / dt)^2 (set per step from the
+  // current dt; infinite: no check).
+  double max_stiffness_per_mass = INFINITY;
 };
+
+// The bound on omega dt. A linear spring under velocity Verlet is stable for
+// omega dt < 2; the dashpot (fed half-step velocities) and Hertz's
+// stiffening within a step (S_n ~ delta^(1/2)) lower that. Measured on
+// head-on pairs (eps_n = 0.4, d = 5 m, at 0.05 and 5 m/s alike: Hertz
+// collisions are self-similar; every phase of the first touch within a step):
+// energy is gained (restitution > 1) from a largest omega dt of ~1.5 on
+// (dt = 0.4 t_c); while it stays <= 1 (dt <= 0.27 t_c) the restitution is
+// 0.32 .. 0.51, dissipative, only coarse. omega_max t_c = 3.7, so the
+// recommended 30 steps per collision give omega dt = 0.12.
+inline constexpr double kMaxOmegaDt = 1.0;
 
 // Read-only particle data the kernel needs (each of length n).
 struct KernelParticles {
@@ -75,6 +92,9 @@ struct KernelOutput {
   PairForce* forces = nullptr;  // (pairs) one entry per candidate pair, in pair order
   std::size_t count = 0;        // contacts written
   OverlapReport worst{};
+  // max over the contacts of S_n - max_stiffness_per_mass * m_eff: > 0 when
+  // some contact breaks the omega dt bound (found again by the caller).
+  double stiffness_excess = -INFINITY;
   std::int64_t sliding = 0, rolling = 0;  // contacts flagged (with failure tracking)
 };
 

@@ -300,6 +300,9 @@ void World::Impl::evaluate_contacts(double dt_history) {
   counters.contact_evaluations += static_cast<std::int64_t>(pairs.size());
   // Grows only if the pair list outgrows its reservation.
   if (pair_forces.size() < pairs.size()) pair_forces.resize(pairs.size());
+  // The omega dt bound for the dt of this step (set_dt and set_material may
+  // have changed either since the last one).
+  contact_params.max_stiffness_per_mass = (kMaxOmegaDt / def.dt) * (kMaxOmegaDt / def.dt);
 
   // Candidate pairs are split into one contiguous chunk per thread; chunks
   // are concatenated in order, so the contact list (and everything after it)
@@ -345,12 +348,17 @@ void World::Impl::evaluate_contacts(double dt_history) {
     }
   }
   OverlapReport w{};
+  double excess = -INFINITY;
   for (int c = 0; c < chunks; ++c) {
     if (outs[c].worst.fraction > w.fraction) w = outs[c].worst;
+    excess = std::max(excess, outs[c].stiffness_excess);
     counters.sliding_events += outs[c].sliding;
     counters.rolling_events += outs[c].rolling;
   }
   if (w.fraction > contact_params.max_overlap_fraction) report_overlap(w);
+  if (excess > 0) [[unlikely]] {
+    report_stiffness();
+  }
 }
 
 void World::Impl::report_overlap(const OverlapReport& w) const {
@@ -368,6 +376,48 @@ void World::Impl::report_overlap(const OverlapReport& w) const {
                 "a safe dt is <= %.3g s (1/30 of its Hertz collision time)",
                 static_cast<long long>(step_count), w.i, w.j, 100 * w.fraction, speed, def.dt,
                 t_c / 30);
+  throw Error(msg);
+}
+
+void World::Impl::report_stiffness() const {
+  // Cold path: find the contact with the largest omega dt (the first in pair
+  // order on a tie, so the message is the same for any thread count).
+  const double e_star = contact_params.e_star;
+  const Contact* worst = nullptr;
+  double worst_omega = 0, worst_m_eff = 0, worst_r_eff = 0;
+  for (const Contact& c : contacts) {
+    const auto i = static_cast<std::size_t>(c.i), j = static_cast<std::size_t>(c.j);
+    const double r_eff = radius[i] * radius[j] / (radius[i] + radius[j]);
+    const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+    const double s_n = 2.0 * e_star * std::sqrt(r_eff * c.overlap);
+    const double w_n = std::sqrt(s_n / m_eff);
+    if (worst == nullptr || w_n > worst_omega) {
+      worst = &c;
+      worst_omega = w_n;
+      worst_m_eff = m_eff;
+      worst_r_eff = r_eff;
+    }
+  }
+  if (worst == nullptr) return;
+  const auto i = static_cast<std::size_t>(worst->i), j = static_cast<std::size_t>(worst->j);
+  // The collision this contact belongs to: the head-on Hertz collision with
+  // its energy, kinetic (normal velocity) plus elastic (2/5 k_n delta^2), so
+  // that its peak overlap is at least the present one. 1/30 of its duration
+  // gives omega dt <= 3.7 / 30 ~ 0.12 at that peak.
+  const double u_n = (vx[i] - vx[j]) * worst->nx + (vy[i] - vy[j]) * worst->ny;
+  const double k_n = 4.0 / 3.0 * std::sqrt(worst_r_eff * worst->overlap) * e_star;
+  const double elastic = 0.4 * k_n * worst->overlap * worst->overlap;
+  const double speed = std::max(std::sqrt(u_n * u_n + 2 * elastic / worst_m_eff), 1e-6);
+  const double t_c = hertz_contact_time(def.material, radius[i], radius[j], speed);
+  char msg[512];
+  std::snprintf(msg, sizeof msg,
+                "step %lld: particles %d and %d overlap by %.2g%% of the smaller radius "
+                "(approach speed %.3g m/s): dt = %.3g s is too large for this contact "
+                "(omega dt = %.2f exceeds the stability bound %.2g, omega = sqrt(S_n / m_eff)); "
+                "a safe dt is <= %.3g s (1/30 of its Hertz collision time)",
+                static_cast<long long>(step_count), worst->i, worst->j,
+                100 * worst->overlap / std::min(radius[i], radius[j]), u_n, def.dt,
+                worst_omega * def.dt, kMaxOmegaDt, t_c / 30);
   throw Error(msg);
 }
 

@@ -95,6 +95,7 @@ struct World::Impl {
   void refresh_gravity();
   void finish_forces(bool closing_kick);
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
+  void report_stiffness() const;  // throws if a contact breaks the omega dt bound
   // Threads for a loop over `items` (1 below the size where a parallel
   // region costs more than it saves; results never depend on it).
   int threads_for(std::size_t items, std::size_t min_items) const;

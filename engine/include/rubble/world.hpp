@@ -177,9 +177,11 @@ class World {
 
   // Advance by one fixed step / n fixed steps (n <= 0 does nothing). No
   // heap allocation, I/O or locking once warmed up. Throws rubble::Error
-  // (with the step, the pair and a safe dt) if a contact overlaps by more
-  // than the radius of the smaller sphere, which only happens when dt is
-  // far too large, or if two centres coincide. After such an error the
+  // (with the step, the pair and a safe dt) if dt is too large for a
+  // contact: it overlaps by more than 10% of the smaller radius, or its
+  // normal stiffness S_n = dF_n/d(delta) makes the step unstable
+  // (dt * sqrt(S_n / m_eff) > 1, i.e. fewer than ~4 steps per collision);
+  // or if two centres coincide. After such an error the
   // world is left partway through the failed step (positions advanced,
   // forces stale): discard it or load a checkpoint; do not step it again.
   // step(n) stops at the failing step (step_count() tells which).
