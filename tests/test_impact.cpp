@@ -231,24 +231,33 @@ TEST(ImpactTarget, SurfaceParticleIsNeverAnEnclosedOne) {
   EXPECT_EQ(plan_impact(spec, w, kUnits).target, kRingTop);
 }
 
-// BUG (impact.cpp, target = "surface" with `diameter`): the rule is "the
-// outermost particle of this diameter whose disk the ray crosses", so when
-// the outermost particle on the ray has another diameter, the one chosen
-// may be buried under it. The paper's surface cases ask for d = 10 m on the
-// bi-disperse aggregate (scenarios/paper/bidisp_*.toml), where the
-// outermost particle at 90 deg may be a 5 m one. Here, at 90 deg and
-// d = 10 m, the rule picks the enclosed particle 19; a surface particle of
-// the patch (e.g. 16 or 18, the 10 m particles on its top face beside the
-// ring) is expected. Proposed fix: candidates are the particles that are
-// outermost on the ray from the COM through their own centre (the
-// unfiltered rule applied at each candidate's own polar angle); among those
-// of the diameter, take the one whose polar angle is nearest A.
-TEST(ImpactTarget, DISABLED_SurfaceParticleOfAGivenDiameterIsOnTheSurface) {
+// With `diameter`, the surface rule must still pick a surface particle: at
+// 90 deg the outermost particle on the ray is the ring's 5 m top particle,
+// and a rule filtering the candidates by diameter would pick the enclosed
+// 10 m particle 19 under it. The rule takes the nearest polar angle whose
+// surface particle has the diameter: one of the patch's 10 m particles
+// beside the ring, and the same particle the plain rule picks there.
+TEST(ImpactTarget, SurfaceParticleOfAGivenDiameterIsOnTheSurface) {
   const World w = make_world(enclosed_packing());
   ImpactSpec spec = spec_of("surface");
   spec.polar_angle_deg = 90;
   spec.diameter = 10;
-  EXPECT_NE(plan_impact(spec, w, kUnits).target, kEnclosed);
+  const ImpactPlan plan = plan_impact(spec, w, kUnits);
+  EXPECT_NE(plan.target, kEnclosed);
+  EXPECT_DOUBLE_EQ(w.state().radius[static_cast<std::size_t>(plan.target)], kR);
+  expect_contains(plan.description, "nearest to 90.0 deg");
+  // It is a surface particle: the plain rule at its own polar angle picks it.
+  double cx = 0, cy = 0, m = 0;
+  const StateView s = w.state();
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    cx += s.mass[k] * s.x[k];
+    cy += s.mass[k] * s.y[k];
+    m += s.mass[k];
+  }
+  const auto t = static_cast<std::size_t>(plan.target);
+  ImpactSpec plain = spec_of("surface");
+  plain.polar_angle_deg = std::atan2(s.y[t] - cy / m, s.x[t] - cx / m) * 180 / std::numbers::pi;
+  EXPECT_EQ(plan_impact(plain, w, kUnits).target, plan.target);
 }
 
 TEST(ImpactTarget, BoulderOfADiameter) {

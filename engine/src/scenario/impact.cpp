@@ -42,6 +42,27 @@ bool diameter_ok(const ImpactSpec& spec, double radius) {
   return spec.diameter <= 0 || std::fabs(2 * radius - spec.diameter) <= 1e-6 * spec.diameter;
 }
 
+// The outermost particle whose disk the ray from (cx, cy) at angle a (rad)
+// crosses, -1 if none.
+int surface_particle(const StateView& s, double cx, double cy, double a) {
+  const double ux = std::cos(a), uy = std::sin(a);
+  double best = -1;
+  int target = -1;
+  for (std::size_t q = 0; q < s.size(); ++q) {
+    const double dx = s.x[q] - cx, dy = s.y[q] - cy;
+    const double along = dx * ux + dy * uy;
+    const double across = std::fabs(-dx * uy + dy * ux);
+    if (along <= 0 || across > s.radius[q]) continue;
+    // Far end of the chord the ray cuts through this disk.
+    const double exit = along + std::sqrt(s.radius[q] * s.radius[q] - across * across);
+    if (exit > best) {
+      best = exit;
+      target = static_cast<int>(q);
+    }
+  }
+  return target;
+}
+
 }  // namespace
 
 void chain_direction(const World& world, int p, double out[2]) {
@@ -95,26 +116,35 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
     plan.target = spec.id;
     std::snprintf(buf, sizeof buf, "particle %d", plan.target);
   } else if (spec.target == "surface") {
-    // The outermost particle whose disk the ray from the COM at the polar
-    // angle crosses: the one the ray leaves the aggregate through.
-    const double a = spec.polar_angle_deg * std::numbers::pi / 180;
-    const double ux = std::cos(a), uy = std::sin(a);
-    double best = -1;
-    for (int k = 0; k < n; ++k) {
-      const auto q = static_cast<std::size_t>(k);
-      const double dx = s.x[q] - cx, dy = s.y[q] - cy;
-      const double along = dx * ux + dy * uy;
-      const double across = std::fabs(-dx * uy + dy * ux);
-      if (along <= 0 || across > s.radius[q] || !diameter_ok(spec, s.radius[q])) continue;
-      // Far end of the chord the ray cuts through this disk.
-      const double exit = along + std::sqrt(s.radius[q] * s.radius[q] - across * across);
-      if (exit > best) {
-        best = exit;
-        plan.target = k;
+    // The surface particle at the polar angle: the outermost particle whose
+    // disk the ray from the COM crosses (the one the ray leaves the aggregate
+    // through). With a diameter, the nearest angle (stepping 0.1 degree to
+    // either side, the smaller deviation first) whose surface particle has
+    // that diameter: filtering the candidates instead would pick a particle
+    // of that size buried under a surface particle of another size.
+    plan.target = -1;
+    double used = spec.polar_angle_deg;
+    for (int k = 0; k <= 1800 && plan.target < 0; ++k) {
+      for (int side : {1, -1}) {
+        if (k == 0 && side < 0) continue;
+        const double deg = spec.polar_angle_deg + side * 0.1 * k;
+        const int p = surface_particle(s, cx, cy, deg * std::numbers::pi / 180);
+        if (p >= 0 && diameter_ok(spec, s.radius[static_cast<std::size_t>(p)])) {
+          plan.target = p;
+          used = deg;
+          break;
+        }
       }
     }
-    std::snprintf(buf, sizeof buf, "surface particle %d at polar angle %.1f deg", plan.target,
-                  spec.polar_angle_deg);
+    if (used != spec.polar_angle_deg) {
+      std::snprintf(
+          buf, sizeof buf,
+          "surface particle %d at polar angle %.1f deg (nearest to %.1f deg with d = %g m)",
+          plan.target, used, spec.polar_angle_deg, spec.diameter);
+    } else {
+      std::snprintf(buf, sizeof buf, "surface particle %d at polar angle %.1f deg", plan.target,
+                    spec.polar_angle_deg);
+    }
   } else if (spec.target == "boulder") {
     double best = 1e300;
     for (int k = 0; k < n; ++k) {
