@@ -69,6 +69,9 @@ void add_form_command(CLI::App& app) {
     std::snprintf(buf, sizeof buf, "%.3f", report.wall_seconds);
     meta.extra["formation_wall_seconds"] = buf;
     meta.extra["formation_steps"] = std::to_string(report.steps);
+    meta.extra["formation_static"] = report.reached_static ? "1" : "0";
+    std::snprintf(buf, sizeof buf, "%.3e", report.final_ke_ratio);
+    meta.extra["formation_final_ke_ratio"] = buf;
     std::snprintf(buf, sizeof buf, "%.6f", st.filling_fraction);
     meta.extra["filling_fraction"] = buf;
     std::snprintf(buf, sizeof buf, "%.6f", st.coordination_no_rattlers);
@@ -90,6 +93,9 @@ void add_form_command(CLI::App& app) {
     std::printf("  l0 = %.4g m, t0 = %.4g s, v0 = %.4g m/s\n", units.l0, units.t0, units.v0);
     std::printf("  formation: %lld steps, %.4g s simulated, %.1f s wall\n",
                 static_cast<long long>(report.steps), report.sim_time, report.wall_seconds);
+    std::printf("  static                    %s (KE/|U0| regained from rest without drag: %.2e)\n",
+                report.reached_static ? "yes" : "NO: a phase hit its time cap, see the log above",
+                report.final_ke_ratio);
   });
 }
 

@@ -66,6 +66,7 @@ void expect_static(const FormationReport& rep) {
   EXPECT_EQ(log.find("stopped at the time limit"), std::string::npos) << log;
   EXPECT_NE(log.find("collapse (soft): static after"), std::string::npos) << log;
   EXPECT_NE(log.find("relax: static after"), std::string::npos) << log;
+  EXPECT_TRUE(rep.reached_static) << log;
 }
 
 // The checks of one formation, each a function so that a single
@@ -179,27 +180,16 @@ TEST(Formation, SameSeedSameAggregate) {
   EXPECT_EQ(a.report.log, b.report.log);
 }
 
-// BUG (formation.cpp, relax phase): with the default protocol about one
-// small formation in four ends the relax phase at its time limit, 0.1 t_ff,
-// with KE/|U0| = 1e-5..7e-5 although the load-bearing network has been
-// unchanged for 1e5 steps (N = 40 seed 3: 1.5e-5; also N = 60 seed 5, N = 80
-// seeds 2 and 3). The kinetic energy is all in rattlers, particles with a
-// single contact, which the network criterion leaves out: a rattler perched
-// on one neighbour beyond the angle its rolling resistance can hold
-// (tan = 0.525 beta r_eff / r_i, ~16 deg for a 5 m on a 10 m particle)
-// rolls off, its rolling torque at the cap (rolling failure flag set),
-// accelerating slowly in the weak interior gravity (N = 40 seed 3:
-// particle 39, 3.7e-4 m/s, one contact). It is neither an energy source nor
-// rocking: continued, these aggregates become static (KE/|U0| < 1e-15)
-// 0.13-0.6 t_ff later, with or without the relax drag. The settling time is
-// set by the surface gravity g_s = G M / R^2, which does not depend on N at
-// fixed areal density (t_s = sqrt(d_max / g_s) ~ 1700 s), while 0.1 t_ff
-// grows only as N^(1/4) (640 s at N = 40, ~1300 s at N = 3000 with the
-// default annulus), so large aggregates are exposed too. With the cap
-// raised to 1 t_ff all four cases above are static (relax 900-2900 s) and
-// the others are unchanged. Once fixed this test takes ~5 s (8 formations):
-// give it a label other than unit.
-TEST(Formation, DISABLED_EverySeedReachesTheStaticCriterion) {
+// Every seed, not one chosen: small formations used to end the relax phase
+// at its time limit (then 0.1 t_ff) with KE/|U0| = 1e-5..7e-5 in about one
+// case in four (N = 40 seed 3, N = 60 seed 5, N = 80 seeds 2 and 3). The
+// energy was all in rattlers: a particle perched on one neighbour beyond the
+// angle rolling resistance holds (tan = 0.525 beta r_eff / r_i, ~16 deg for
+// a 5 m on a 10 m particle) rolls off slowly in the weak surface gravity
+// g_s = G M / R^2. That time, sqrt(d_max / g_s) ~ 1700 s, does not shrink
+// with N as t_ff does, so the relax cap is now max(0.1 t_ff, 3 of them),
+// and a packing that regains kinetic energy from rest is relaxed again.
+TEST(Formation, EverySeedReachesTheStaticCriterion) {
   for (int seed = 1; seed <= 8; ++seed) {
     SCOPED_TRACE("N = 40, seed " + std::to_string(seed));
     const Formed f = form(40, seed);

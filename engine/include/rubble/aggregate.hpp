@@ -48,7 +48,10 @@ struct FormationReport {
   double sim_time = 0;     // s
   double wall_seconds = 0;
   double initial_potential = 0;  // J
-  double final_ke_ratio = 0;
+  double final_ke_ratio = 0;     // KE/|U0| regained in stable_steps from rest without drag
+  // Every phase met the static criterion and the quenched packing stayed
+  // below ke_threshold without drag (false: a time cap was hit; see log).
+  bool reached_static = true;
   std::vector<std::string> log;  // one line per phase
 };
 
@@ -59,8 +62,9 @@ struct FormationReport {
 // collapse may run at a softened modulus (soft_modulus_factor) and is then
 // always relaxed at the true modulus with the true dt. Boulders, if any, are
 // then released at rest at one aggregate diameter from the surface and
-// settled the same way. The returned world is static, with drag switched
-// off and the scenario's effects otherwise.
+// settled the same way. The returned world is static and at rest (all
+// velocities zero), with drag switched off and the scenario's effects
+// otherwise.
 World form_aggregate(const Scenario& scenario, int threads, FormationReport& report,
                      const std::function<void(const FormationStatus&)>& progress = {});
 

@@ -6,11 +6,15 @@
 //      viscous drag, at a softened modulus E*soft_modulus_factor so that dt
 //      can be larger (the Hertz time grows as E^(-2/5));
 //   2. stiffen: the modulus raised to its true value in steps of sqrt(10),
-//      40 collision times each with a drag that damps the released
-//      vibrations; then relax at the true modulus and dt until static;
+//      each stage run until its released elastic energy has been damped
+//      (KE < 10 ke_threshold, checked every 10 collision times); then relax
+//      at the true modulus and dt until static;
 //   3. boulders (if any): released at rest one aggregate diameter above the
 //      surface, settled the same way;
-//   4. drag off: stable_steps more steps, the kinetic energy reported.
+//   4. quench: velocities zeroed, stable_steps more steps without drag (the
+//      kinetic energy they regain is reported: it measures how far from
+//      equilibrium the packing is), velocities zeroed again: the aggregate is
+//      shipped at rest.
 // Speed-ups change only how fast the packing is reached; the final packing
 // is always relaxed with the true parameters.
 #include <algorithm>
@@ -63,6 +67,35 @@ std::size_t network_changes(const std::vector<std::pair<int, int>>& a,
     }
   }
   return changes + (a.size() - ia) + (b.size() - ib);
+}
+
+// sqrt(d_max / g_s), g_s = G M / R^2 at the packing's outer radius R: the
+// time a perched particle takes to roll off its support.
+double rattler_time(const World& w) {
+  const StateView s = w.state();
+  double cx = 0, cy = 0, m = 0, d_max = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    cx += s.mass[k] * s.x[k];
+    cy += s.mass[k] * s.y[k];
+    m += s.mass[k];
+    d_max = std::max(d_max, 2 * s.radius[k]);
+  }
+  cx /= m;
+  cy /= m;
+  double r = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    r = std::max(r, std::hypot(s.x[k] - cx, s.y[k] - cy) + s.radius[k]);
+  }
+  const double g_s = w.def().gravitational_constant * m / (r * r);
+  return std::sqrt(d_max / g_s);
+}
+
+// Sets every linear and angular velocity to zero.
+void quench(World& w) {
+  for (int k = 0; k < w.size(); ++k) {
+    w.set_velocity(k, 0, 0);
+    w.set_angular_velocity(k, 0);
+  }
 }
 
 double kinetic(const World& w) {
@@ -182,6 +215,7 @@ std::int64_t settle(World& w, const std::string& phase, double u0, const PhaseLi
                       "%lld steps)",
                       phase.c_str(), lim.max_time, ratio, static_cast<long long>(stable));
         report.log.push_back(buf);
+        report.reached_static = false;
         return steps;
       }
     }
@@ -194,6 +228,30 @@ std::int64_t settle(World& w, const std::string& phase, double u0, const PhaseLi
   report.log.push_back(buf);
   report.final_ke_ratio = st.ke_ratio;
   return steps;
+}
+
+// Final relaxation at the true modulus and dt. The drag, 300/t_ff, damps
+// the remaining vibrations in ~t_ff/600 while its terminal speed g/c stays
+// far above what gravity needs to close the small gaps the stiffening opened
+// (they close in ~sqrt(2 gap / g) ~ 0.01 t_ff), so the criterion must also
+// hold after at least 0.02 t_ff. (10/t_ff left N = 3000 at KE/|U0| ~ 1e-5 at
+// the time cap.) The slowest motion is a rattler perched on one neighbour
+// beyond what rolling resistance holds, rolling off under the surface
+// gravity g_s: it takes ~sqrt(d_max / g_s), which does not shrink with N
+// like t_ff does, so the cap is the larger of 0.1 t_ff and 3 such times.
+void relax_true(World& w, const std::string& phase, const Material& mat, const FormationSpec& f,
+                double drag, double t_ff, double d_min, double v_fall, double u0,
+                const PhaseLimits& lim, const std::function<void(const FormationStatus&)>& progress,
+                FormationReport& report) {
+  w.set_material(mat);
+  w.set_dt(propose_dt(mat, 0.5 * d_min, v_fall, f.steps_per_collision));
+  Effects e = w.def().effects;
+  e.viscous_damping = 300 * drag;
+  w.set_effects(e);
+  PhaseLimits relax = lim;
+  relax.min_time = 0.02 * t_ff;
+  relax.max_time = std::min(lim.max_time, std::max(0.1 * t_ff, 3 * rattler_time(w)));
+  report.steps += settle(w, phase, u0, relax, progress, report);
 }
 
 // Runs the collapse at the soft modulus, the stiffening and the final
@@ -220,9 +278,15 @@ void collapse_and_stiffen(World& w, const std::string& prefix, const Material& s
   }
   // Stiffen to the true modulus in steps of sqrt(10): a jump straight from
   // the soft modulus would release k times the stored elastic energy at once
-  // (k = 1/soft_modulus_factor) and blow the packing apart. Each stage runs
-  // 40 collision times with a drag of 1/20 per collision time, which damps
-  // the released vibrations; the step follows each stage's Hertz time.
+  // (k = 1/soft_modulus_factor) and blow the packing apart. Each stage must
+  // let the packing expand to the new, smaller equilibrium overlaps
+  // (delta ~ E^(-2/3)); that takes many collision times in a large aggregate
+  // (the slow mode is the whole packing's breathing, not one contact), so a
+  // stage runs in chunks of 10 collision times until its kinetic energy is
+  // below 10 ke_threshold and falling. A fixed 40 collision times left the
+  // overlaps of N = 3000 ~100x too large; the relaxation then unjammed the
+  // packing (contacts 3700 -> 800). The drag of 1/20 per collision time
+  // damps the released vibrations; the step follows each stage's Hertz time.
   double factor = f.soft_modulus_factor;
   int stage = 0;
   while (factor < 1) {
@@ -235,28 +299,34 @@ void collapse_and_stiffen(World& w, const std::string& prefix, const Material& s
     Effects e = w.def().effects;
     e.viscous_damping = std::max(drag, 0.05 / (dt * f.steps_per_collision));
     w.set_effects(e);
-    const int steps = static_cast<int>(40 * f.steps_per_collision);
-    w.step(steps);
-    report.steps += steps;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%sstiffen %d: E x %.3g, %d steps, KE/|U0| = %.2e",
-                  prefix.c_str(), ++stage, factor, steps, kinetic(w) / u0);
+    const int chunk = static_cast<int>(10 * f.steps_per_collision);
+    const int max_chunks = 400;
+    int chunks = 0;
+    double ke = kinetic(w) / u0, previous = ke;
+    do {
+      previous = ke;
+      w.step(chunk);
+      ke = kinetic(w) / u0;
+      ++chunks;
+    } while (!(ke < 10 * lim.ke_threshold && ke < previous) && chunks < max_chunks);
+    report.steps += static_cast<std::int64_t>(chunks) * chunk;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "%sstiffen %d: E x %.3g, %d steps, KE/|U0| = %.2e%s",
+                  prefix.c_str(), ++stage, factor, chunks * chunk, ke,
+                  chunks == max_chunks ? " (stage cap reached)" : "");
     report.log.push_back(buf);
+    if (progress) {
+      FormationStatus st;
+      st.phase = prefix + "stiffen";
+      st.step = report.steps;
+      st.time = w.time();
+      st.ke_ratio = ke;
+      st.contacts = static_cast<int>(w.contacts().size());
+      progress(st);
+    }
   }
-  // Final relaxation at the true modulus and dt with a drag of 10/t_ff
-  // (terminal speed g t_ff/10, far above the settling speeds): the stiffening shrank the overlaps
-  // and opened small gaps, which gravity closes in ~sqrt(2 gap / g) ~ 0.01 t_ff. So the criterion
-  // must also hold after at least 0.02 t_ff.
-  w.set_material(mat);
-  w.set_dt(propose_dt(mat, 0.5 * d_min, v_fall, f.steps_per_collision));
-  Effects e1 = w.def().effects;
-  e1.viscous_damping = 10 * drag;
-  w.set_effects(e1);
-  PhaseLimits relax = lim;
-  relax.min_time = 0.02 * t_ff;
-  relax.max_time = std::min(lim.max_time, 0.1 * t_ff);
-  report.steps += settle(w, prefix + (f.soft_modulus_factor < 1 ? "relax" : "collapse"), u0, relax,
-                         progress, report);
+  relax_true(w, prefix + (f.soft_modulus_factor < 1 ? "relax" : "collapse"), mat, f, drag, t_ff,
+             d_min, v_fall, u0, lim, progress, report);
 }
 
 }  // namespace
@@ -359,20 +429,37 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
                          progress, report);
   }
 
-  // Left alone without drag, the packing must stay static: run it for
-  // stable_steps and report (rattlers keep rattling in their cages, so the
+  // Quench and check: from rest and without drag, the packing must stay
+  // static. Run it for stable_steps from zero velocities and report the
+  // kinetic energy it regains (rattlers keep rattling in their cages, so the
   // network criterion is not applied here; the stability suite checks that
-  // the aggregate does not creep over much longer runs).
-  Effects final_effects = sc.effects;
-  final_effects.viscous_damping = 0;
-  w.set_effects(final_effects);
-  const double ke_before = kinetic(w) / u0;
-  w.step(f.stable_steps);
-  report.steps += f.stable_steps;
-  report.final_ke_ratio = kinetic(w) / u0;
-  std::snprintf(buf, sizeof buf, "without drag: %d steps, KE/|U0| %.2e -> %.2e", f.stable_steps,
-                ke_before, report.final_ke_ratio);
-  report.log.push_back(buf);
+  // the aggregate does not creep over much longer runs). The aggregate is
+  // then shipped at rest, so an impact starts from a quiet packing: the
+  // residual speeds (~u_th otherwise) would count as "moving" in D(tau).
+  double ke_before = kinetic(w) / u0;
+  for (int round = 1;; ++round) {
+    Effects final_effects = sc.effects;
+    final_effects.viscous_damping = 0;
+    w.set_effects(final_effects);
+    quench(w);
+    w.step(f.stable_steps);
+    report.steps += f.stable_steps;
+    report.final_ke_ratio = kinetic(w) / u0;
+    std::snprintf(buf, sizeof buf, "quench %d: KE/|U0| %.2e -> 0, %d steps without drag -> %.2e",
+                  round, ke_before, f.stable_steps, report.final_ke_ratio);
+    report.log.push_back(buf);
+    if (report.final_ke_ratio < f.ke_threshold) break;
+    if (round == 3) {
+      report.reached_static = false;
+      break;
+    }
+    // Not static after all (a rattler set off by the quench): relax again.
+    relax_true(w, "relax again", mat, f, drag, t_ff, d_min, v_fall, u0, lim, progress, report);
+    ke_before = kinetic(w) / u0;
+  }
+  quench(w);
+  report.log.push_back(report.reached_static ? "shipped at rest: static"
+                                             : "shipped at rest: NOT static (see above)");
   report.sim_time = w.time();
   report.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
