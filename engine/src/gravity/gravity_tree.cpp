@@ -37,10 +37,6 @@
 
 namespace rubble {
 
-using gravity_detail::accumulate_pairs;
-using gravity_detail::combine_lanes;
-using gravity_detail::kLanes;
-
 namespace {
 
 constexpr int kKeyBits = 21;  // per axis: 42-bit Morton keys
@@ -153,31 +149,49 @@ constexpr Term kTerms[] = {
 constexpr int terms_for_order(int order) {
   return order >= 4 ? 8 : order == 3 ? 5 : 3;
 }
-// Real numbers per accepted cell in the interaction list: the real moment
-// (M, T, mu_22) counts once, a complex one twice.
-constexpr int kCellFields = 2 + 13;  // cx, cy + moment parts
-
-// Per-thread interaction lists of one group (structure of arrays).
-struct Scratch {
-  std::vector<double> px, py, pm, pr;           // particles of opened leaves
-  std::vector<double> cell[kCellFields];        // accepted cells, field-major
-  std::int64_t cell_terms = 0, pair_terms = 0;  // interactions evaluated
-  void resize(std::size_t particles, std::size_t cells) {
-    for (auto* v : {&px, &py, &pm, &pr}) v->resize(particles);
-    for (auto& v : cell) v.resize(cells);
-  }
-};
-
-// Where each term's moment parts sit among the cell fields: the real part
-// at field re, the imaginary part at field im (-1 for real moments).
+// A cell's traversal record: centre of mass and the moment parts of the
+// terms, packed into one 128-byte block so that evaluating an accepted cell
+// reads two cache lines (the real moments M, T, mu_22 count once, complex
+// ones twice):
+//   cx cy | M T | re,im mu_20 | re,im mu_21 | re,im mu_30 | mu_22 | re,im mu_31 | re,im mu_40 | pad
+constexpr std::size_t kRecord = 16;
+// Where each term's moment parts sit in the record: the real part at re,
+// the imaginary part at im (-1 for real moments).
 struct FieldOf {
   int re, im;
 };
 constexpr FieldOf kTermFields[] = {{2, -1}, {3, -1},  {4, 5},   {6, 7},
                                    {8, 9},  {10, -1}, {11, 12}, {13, 14}};
 
-// Acceleration / G of the accepted cells c = 0..n-1 at the target (xi, yi),
-// lane-split like accumulate_pairs. a = -grad(phi) term by term, with
+// Targets evaluated together: one AVX-512 register (two AVX2 ones) of
+// group members, vectorised over the targets rather than over the sources,
+// so the interaction lists need not be copied into vector-friendly arrays:
+// a list is node ids and particle ranges of the sorted arrays.
+constexpr std::size_t kChunk = 8;
+// Targets per group (one walk): kGroup consecutive particles of the
+// Morton order, not a tree leaf, so that every chunk but the last one is
+// full (leaves hold anything from 1 to leaf_size particles: a third of the
+// lanes went unused). On the 3000-particle disk at theta = 0.5, groups of
+// 16 are ~6% faster and more accurate (median 1.8e-5, p99 2.6e-4) than
+// groups = leaves of <= 32 (2.4e-5, 3.1e-4): the larger box of a 16-run
+// makes the group criterion more conservative. 8 is faster still but less
+// accurate (2.9e-5, 4.1e-4).
+constexpr std::uint32_t kGroup = 2 * kChunk;
+
+// Per-thread interaction lists of one group.
+struct Scratch {
+  std::vector<std::uint32_t> cells;             // accepted cells (node ids), walk order
+  std::vector<std::uint32_t> ranges;            // opened leaves: [begin, end) pairs, merged
+  std::int64_t cell_terms = 0, pair_terms = 0;  // interactions evaluated
+  void resize(std::size_t particles, std::size_t nodes) {
+    cells.resize(nodes);
+    ranges.resize(2 * particles);
+  }
+};
+
+// Acceleration / G of the accepted cells at kChunk targets (tx, ty),
+// added in list order to (ax, ay), one sum per target. a = -grad(phi) term
+// by term, with
 //   grad[Re(conj(A) z^k) r^-p] = k A conj(z)^(k-1) r^-p - p Re(conj(A) z^k) r^-(p+2) z,
 // p = n + k + 1, collected by powers of 1/r (constants are c_nk p and
 // c_nk k):
@@ -188,81 +202,142 @@ constexpr FieldOf kTermFields[] = {{2, -1}, {3, -1},  {4, 5},   {6, 7},
 //              + (15/8 A33 conj(z)^2 + 5/8 A42 conj(z))/r^7 + (35/16) A44 conj(z)^3/r^9,
 //   a = t - R z.
 // Order 2 is the classic monopole + quadrupole.
+// One accepted cell's term at a target: record f, offset z = (zx, zy) from
+// the cell's centre of mass, ri = 1/|z|; returns the acceleration / G.
 template <int Order>
-void accumulate_cells(double xi, double yi, const Scratch& s, std::size_t n, double& sx,
-                      double& sy) {
-  const double* cx = s.cell[0].data();
-  const double* cy = s.cell[1].data();
-  const double* m0 = s.cell[2].data();   // M
-  const double* m11 = s.cell[3].data();  // T = mu_11
-  const double* r20 = s.cell[4].data();  // A22 = mu_20
-  const double* i20 = s.cell[5].data();
-  const double* r21 = s.cell[6].data();  // A31 = mu_21
-  const double* i21 = s.cell[7].data();
-  const double* r30 = s.cell[8].data();  // A33 = mu_30
-  const double* i30 = s.cell[9].data();
-  const double* m22 = s.cell[10].data();  // A40 = mu_22
-  const double* r31 = s.cell[11].data();  // A42 = mu_31
-  const double* i31 = s.cell[12].data();
-  const double* r40 = s.cell[13].data();  // A44 = mu_40
-  const double* i40 = s.cell[14].data();
-  double ax[kLanes] = {}, ay[kLanes] = {};
-  auto term = [&](std::size_t j, std::size_t lane) {
-    const double zx = xi - cx[j], zy = yi - cy[j];
-    const double r2 = zx * zx + zy * zy;
-    const double ri = 1.0 / std::sqrt(r2);
-    const double i2 = ri * ri;
-    const double i3 = i2 * ri;
-    // z^2
-    const double z2x = zx * zx - zy * zy, z2y = 2 * zx * zy;
-    const double g22 = r20[j] * z2x + i20[j] * z2y;
-    // Monopole and quadrupole.
-    double rad7 = 3.75 * g22;
-    double tan5x = 1.5 * (r20[j] * zx + i20[j] * zy);
-    double tan5y = 1.5 * (i20[j] * zx - r20[j] * zy);
-    double rad9 = 0, rad11 = 0, tan7x = 0, tan7y = 0, tan9x = 0, tan9y = 0;
-    if constexpr (Order >= 3) {
-      const double z3x = z2x * zx - z2y * zy, z3y = z2x * zy + z2y * zx;
-      const double g31 = r21[j] * zx + i21[j] * zy;
-      const double g33 = r30[j] * z3x + i30[j] * z3y;
-      rad7 += 1.875 * g31;
-      rad9 += 4.375 * g33;
-      tan5x += 0.375 * r21[j];
-      tan5y += 0.375 * i21[j];
-      // A33 conj(z^2)
-      tan7x += 1.875 * (r30[j] * z2x + i30[j] * z2y);
-      tan7y += 1.875 * (i30[j] * z2x - r30[j] * z2y);
-      if constexpr (Order >= 4) {
-        const double z4x = z3x * zx - z3y * zy, z4y = z3x * zy + z3y * zx;
-        const double g42 = r31[j] * z2x + i31[j] * z2y;
-        const double g44 = r40[j] * z4x + i40[j] * z4y;
-        rad7 += 0.703125 * m22[j];
-        rad9 += 2.1875 * g42;
-        rad11 = 4.921875 * g44;
-        // A42 conj(z), A44 conj(z^3)
-        tan7x += 0.625 * (r31[j] * zx + i31[j] * zy);
-        tan7y += 0.625 * (i31[j] * zx - r31[j] * zy);
-        tan9x = 2.1875 * (r40[j] * z3x + i40[j] * z3y);
-        tan9y = 2.1875 * (i40[j] * z3x - r40[j] * z3y);
+inline void cell_term(const double* f, double zx, double zy, double ri, double& ax, double& ay) {
+  const double r20 = f[4], i20 = f[5];
+  const double i2 = ri * ri;
+  const double i3 = i2 * ri;
+  // z^2
+  const double z2x = zx * zx - zy * zy, z2y = 2 * zx * zy;
+  const double g22 = r20 * z2x + i20 * z2y;
+  // Monopole and quadrupole.
+  double rad7 = 3.75 * g22;
+  double tan5x = 1.5 * (r20 * zx + i20 * zy);
+  double tan5y = 1.5 * (i20 * zx - r20 * zy);
+  double rad9 = 0, rad11 = 0, tan7x = 0, tan7y = 0, tan9x = 0, tan9y = 0;
+  if constexpr (Order >= 3) {
+    const double r21 = f[6], i21 = f[7], r30 = f[8], i30 = f[9];
+    const double z3x = z2x * zx - z2y * zy, z3y = z2x * zy + z2y * zx;
+    const double g31 = r21 * zx + i21 * zy;
+    const double g33 = r30 * z3x + i30 * z3y;
+    rad7 += 1.875 * g31;
+    rad9 += 4.375 * g33;
+    tan5x += 0.375 * r21;
+    tan5y += 0.375 * i21;
+    // A33 conj(z^2)
+    tan7x += 1.875 * (r30 * z2x + i30 * z2y);
+    tan7y += 1.875 * (i30 * z2x - r30 * z2y);
+    if constexpr (Order >= 4) {
+      const double m22 = f[10], r31 = f[11], i31 = f[12], r40 = f[13], i40 = f[14];
+      const double z4x = z3x * zx - z3y * zy, z4y = z3x * zy + z3y * zx;
+      const double g42 = r31 * z2x + i31 * z2y;
+      const double g44 = r40 * z4x + i40 * z4y;
+      rad7 += 0.703125 * m22;
+      rad9 += 2.1875 * g42;
+      rad11 = 4.921875 * g44;
+      // A42 conj(z), A44 conj(z^3)
+      tan7x += 0.625 * (r31 * zx + i31 * zy);
+      tan7y += 0.625 * (i31 * zx - r31 * zy);
+      tan9x = 2.1875 * (r40 * z3x + i40 * z3y);
+      tan9y = 2.1875 * (i40 * z3x - r40 * z3y);
+    }
+  }
+  // Horner in 1/r^2.
+  const double radial = i3 * (f[2] + i2 * (0.75 * f[3] + i2 * (rad7 + i2 * (rad9 + i2 * rad11))));
+  const double i5 = i3 * i2;
+  const double ux = i5 * (tan5x + i2 * (tan7x + i2 * tan9x));
+  const double uy = i5 * (tan5y + i2 * (tan7y + i2 * tan9y));
+  ax += ux - radial * zx;
+  ay += uy - radial * zy;
+}
+
+// Acceleration / G of the accepted cells at kChunk targets (tx, ty),
+// added in list order to (ax, ay), one sum per target. a = -grad(phi) term
+// by term, with
+//   grad[Re(conj(A) z^k) r^-p] = k A conj(z)^(k-1) r^-p - p Re(conj(A) z^k) r^-(p+2) z,
+// p = n + k + 1, collected by powers of 1/r (constants are c_nk p and
+// c_nk k):
+//   radial R = M/r^3 + (3/4) T/r^5 + (15/4 g22 + 15/8 g31 + 45/64 A40)/r^7
+//              + (35/8 g33 + 35/16 g42)/r^9 + (315/64) g44/r^11,
+//   g_nk = Re(conj(A_nk) z^k),
+//   tangential t = (3/2 A22 conj(z) + 3/8 A31)/r^5
+//              + (15/8 A33 conj(z)^2 + 5/8 A42 conj(z))/r^7 + (35/16) A44 conj(z)^3/r^9,
+//   a = t - R z.
+// Order 2 is the classic monopole + quadrupole. (Sharing one division
+// between two cells, as accumulate_ranges does for pairs, gains nothing
+// here: this loop is bound by its ~100 multiplications and additions.)
+template <int Order>
+void accumulate_cells(const double* tx, const double* ty, const double* rec,
+                      const std::uint32_t* cells, std::size_t n, double (&ax)[kChunk],
+                      double (&ay)[kChunk]) {
+  double sx[kChunk], sy[kChunk];
+  for (std::size_t k = 0; k < kChunk; ++k) sx[k] = sy[k] = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    const double* f = rec + kRecord * cells[c];
+#pragma omp simd
+    for (std::size_t k = 0; k < kChunk; ++k) {
+      const double zx = tx[k] - f[0], zy = ty[k] - f[1];
+      cell_term<Order>(f, zx, zy, 1.0 / std::sqrt(zx * zx + zy * zy), sx[k], sy[k]);
+    }
+  }
+  for (std::size_t k = 0; k < kChunk; ++k) {
+    ax[k] = sx[k];
+    ay[k] = sy[k];
+  }
+}
+
+// Acceleration / G of the particles in the ranges at kChunk targets
+// (positions tx, ty, radii tr), exact pair law, added in list order, one sum
+// per target. A source at a target's own position (the target itself)
+// contributes exactly zero, as in accumulate_pairs. Sources go in pairs that
+// share one division, m_1/c_1 = m_1 c_2 / (c_1 c_2) (c = pair_cube): the
+// square root and the division are the bottleneck of this loop, and this
+// is 20% faster for ~1 ulp of extra rounding. c_1 c_2 is a sixth power of
+// a distance (or of a sum of radii), so this needs distances between 1e-50
+// and 1e50 (in any unit) to stay clear of underflow and overflow.
+void accumulate_ranges(const double* tx, const double* ty, const double* tr, const double* x,
+                       const double* y, const double* m, const double* r,
+                       const std::uint32_t* ranges, std::size_t n_ranges, double (&ax)[kChunk],
+                       double (&ay)[kChunk]) {
+  double sx[kChunk], sy[kChunk];
+  for (std::size_t k = 0; k < kChunk; ++k) sx[k] = sy[k] = 0;
+  for (std::size_t q = 0; q < n_ranges; ++q) {
+    std::uint32_t j = ranges[2 * q];
+    const std::uint32_t e = ranges[2 * q + 1];
+    for (; j + 1 < e; j += 2) {
+      const double xj = x[j], yj = y[j], mj = m[j], rj = r[j];
+      const double xl = x[j + 1], yl = y[j + 1], ml = m[j + 1], rl = r[j + 1];
+#pragma omp simd
+      for (std::size_t k = 0; k < kChunk; ++k) {
+        const double dx = xj - tx[k], dy = yj - ty[k];
+        const double ex = xl - tx[k], ey = yl - ty[k];
+        const double c1 = gravity_detail::pair_cube(dx, dy, tr[k] + rj);
+        const double c2 = gravity_detail::pair_cube(ex, ey, tr[k] + rl);
+        const double inv = 1.0 / (c1 * c2);
+        const double f = mj * c2 * inv, h = ml * c1 * inv;
+        sx[k] += f * dx;
+        sy[k] += f * dy;
+        sx[k] += h * ex;
+        sy[k] += h * ey;
       }
     }
-    // Horner in 1/r^2.
-    const double radial =
-        i3 * (m0[j] + i2 * (0.75 * m11[j] + i2 * (rad7 + i2 * (rad9 + i2 * rad11))));
-    const double i5 = i3 * i2;
-    const double tx = i5 * (tan5x + i2 * (tan7x + i2 * tan9x));
-    const double ty = i5 * (tan5y + i2 * (tan7y + i2 * tan9y));
-    ax[lane] += tx - radial * zx;
-    ay[lane] += ty - radial * zy;
-  };
-  std::size_t j = 0;
-  for (; j + kLanes <= n; j += kLanes) {
+    for (; j < e; ++j) {
+      const double xj = x[j], yj = y[j], mj = m[j], rj = r[j];
 #pragma omp simd
-    for (std::size_t k = 0; k < kLanes; ++k) term(j + k, k);
+      for (std::size_t k = 0; k < kChunk; ++k) {
+        const double dx = xj - tx[k], dy = yj - ty[k];
+        const double f = mj / gravity_detail::pair_cube(dx, dy, tr[k] + rj);
+        sx[k] += f * dx;
+        sy[k] += f * dy;
+      }
+    }
   }
-  for (std::size_t k = 0; j < n; ++j, ++k) term(j, k);
-  sx += combine_lanes(ax);
-  sy += combine_lanes(ay);
+  for (std::size_t k = 0; k < kChunk; ++k) {
+    ax[k] = sx[k];
+    ay[k] = sy[k];
+  }
 }
 
 }  // namespace
@@ -277,13 +352,16 @@ struct GravityTree::Impl {
   std::vector<std::uint64_t> keys, keys_tmp;
   std::vector<std::uint32_t> order, order_tmp;
   std::vector<std::uint32_t> counts;  // (kRadixSize)
-  // Particles in sorted order (capacity).
+  // Particles in sorted order (capacity + kChunk: a group's last chunk of
+  // targets may read past the end; those lanes are never stored).
   std::vector<double> sx, sy, sm, sr;
   // Nodes (2 capacity), leaves in Morton order.
   std::vector<Node> nodes;
   std::vector<NodeHot> hot;  // traversal copy of nodes (2 capacity)
+  std::vector<double> rec;   // cell records, kRecord per node (2 capacity)
   std::vector<std::uint32_t> leaves;
   std::uint32_t node_count = 0, leaf_count = 0;
+  std::uint32_t particles = 0;  // of the current call
   // Interaction lists, one per thread.
   std::vector<Scratch> scratch;
 
@@ -293,9 +371,10 @@ struct GravityTree::Impl {
     for (auto* v : {&keys, &keys_tmp}) v->resize(n);
     for (auto* v : {&order, &order_tmp}) v->resize(n);
     counts.resize(kRadixSize);
-    for (auto* v : {&sx, &sy, &sm, &sr}) v->resize(n);
+    for (auto* v : {&sx, &sy, &sm, &sr}) v->assign(n + kChunk, 0.0);
     nodes.resize(2 * n);
     hot.resize(2 * n);
+    rec.resize(2 * n * kRecord);
     leaves.resize(n);
     for (auto& s : scratch) s.resize(n, 2 * n);
   }
@@ -310,7 +389,8 @@ struct GravityTree::Impl {
   std::uint32_t build(std::uint32_t node, std::uint32_t begin, std::uint32_t end, int depth,
                       double theta);
   void finish_node(Node& nd, double theta) const;
-  void walk(std::uint32_t group, Scratch& s, std::size_t& n_particles, std::size_t& n_cells) const;
+  void walk(std::uint32_t begin, std::uint32_t end, Scratch& s, std::size_t& n_ranges,
+            std::size_t& n_cells, std::size_t& n_particles) const;
   template <int Order>
   void evaluate(double g, std::span<double> ax, std::span<double> ay, int threads);
 };
@@ -527,17 +607,26 @@ std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, 
 // sphere can overlap a target, and a cell never accepts a group inside
 // it). Everything else is opened; opened leaves contribute their particles
 // with the exact pair law. Children are visited in Morton order.
-void GravityTree::Impl::walk(std::uint32_t group, Scratch& s, std::size_t& n_particles,
-                             std::size_t& n_cells) const {
-  // The group's box in locals: the list stores below could alias it.
-  const double gx0 = nodes[group].xmin, gx1 = nodes[group].xmax;
-  const double gy0 = nodes[group].ymin, gy1 = nodes[group].ymax;
-  const double grmax = nodes[group].rmax;
+void GravityTree::Impl::walk(std::uint32_t begin, std::uint32_t end, Scratch& s,
+                             std::size_t& n_ranges, std::size_t& n_cells,
+                             std::size_t& n_particles) const {
+  // The group's box of centres and largest radius.
+  double gx0 = sx[begin], gx1 = sx[begin], gy0 = sy[begin], gy1 = sy[begin], grmax = 0;
+  for (std::uint32_t k = begin; k < end; ++k) {
+    gx0 = std::min(gx0, sx[k]);
+    gx1 = std::max(gx1, sx[k]);
+    gy0 = std::min(gy0, sy[k]);
+    gy1 = std::max(gy1, sy[k]);
+    grmax = std::max(grmax, sr[k]);
+  }
+  std::uint32_t* cells = s.cells.data();
+  std::uint32_t* ranges = s.ranges.data();
   std::uint32_t stack[kStackSize];
   int top = 0;
   stack[top++] = 0;
-  n_particles = 0;
+  n_ranges = 0;
   n_cells = 0;
+  n_particles = 0;
   while (top > 0) {
     const std::uint32_t id = stack[--top];
     const NodeHot& c = hot[id];
@@ -546,22 +635,17 @@ void GravityTree::Impl::walk(std::uint32_t group, Scratch& s, std::size_t& n_par
     const double d2 = dx * dx + dy * dy;
     const double need = std::max(c.open, c.reach + grmax);
     if (d2 > need * need) {
-      s.cell[0][n_cells] = c.cx;
-      s.cell[1][n_cells] = c.cy;
-      const Complex* node_mu = nodes[id].mu;
-      for (int t = 0; t < 8; ++t) {
-        const Complex& mu = node_mu[kTerms[t].moment];
-        s.cell[kTermFields[t].re][n_cells] = mu.re;
-        if (kTermFields[t].im >= 0) s.cell[kTermFields[t].im][n_cells] = mu.im;
-      }
-      ++n_cells;
+      cells[n_cells++] = id;
     } else if (c.n_children == 0) {
-      for (std::uint32_t k = c.begin; k < c.end; ++k) {
-        s.px[n_particles] = sx[k];
-        s.py[n_particles] = sy[k];
-        s.pm[n_particles] = sm[k];
-        s.pr[n_particles] = sr[k];
-        ++n_particles;
+      // Leaves adjacent in Morton order are adjacent in the sorted arrays:
+      // one range.
+      n_particles += c.end - c.begin;
+      if (n_ranges > 0 && ranges[2 * n_ranges - 1] == c.begin) {
+        ranges[2 * n_ranges - 1] = c.end;
+      } else {
+        ranges[2 * n_ranges] = c.begin;
+        ranges[2 * n_ranges + 1] = c.end;
+        ++n_ranges;
       }
     } else {
       // Reverse push: children pop in Morton order.
@@ -570,11 +654,12 @@ void GravityTree::Impl::walk(std::uint32_t group, Scratch& s, std::size_t& n_par
   }
 }
 
-// Stage 5b: every group's lists, then its particles' sums.
+// Stage 5b: every group's lists, then its members' sums, kChunk members
+// at a time.
 template <int Order>
 void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<double> ay,
                                  int threads) {
-  const auto groups = static_cast<long>(leaf_count);
+  const auto groups = static_cast<long>((particles + kGroup - 1) / kGroup);
   for (auto& s : scratch) s.cell_terms = s.pair_terms = 0;
     // Any schedule gives the same results (each group is self-contained);
     // dynamic balances groups of different cost.
@@ -583,20 +668,23 @@ void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<doubl
     Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 4)
     for (long gi = 0; gi < groups; ++gi) {
-      const std::uint32_t leaf = leaves[static_cast<std::size_t>(gi)];
-      const Node& grp = nodes[leaf];
-      std::size_t n_particles = 0, n_cells = 0;
-      walk(leaf, s, n_particles, n_cells);
-      for (std::uint32_t k = grp.begin; k < grp.end; ++k) {
-        double cx = 0, cy = 0, px = 0, py = 0;
-        accumulate_cells<Order>(sx[k], sy[k], s, n_cells, cx, cy);
-        accumulate_pairs(sx[k], sy[k], sr[k], s.px.data(), s.py.data(), s.pm.data(), s.pr.data(),
-                         n_particles, px, py);
-        const std::uint32_t i = order[k];
-        ax[i] = g * (cx + px);
-        ay[i] = g * (cy + py);
+      const auto begin = static_cast<std::uint32_t>(gi) * kGroup;
+      const std::uint32_t end = std::min(particles, begin + kGroup);
+      std::size_t n_ranges = 0, n_cells = 0, n_particles = 0;
+      walk(begin, end, s, n_ranges, n_cells, n_particles);
+      for (std::uint32_t k0 = begin; k0 < end; k0 += kChunk) {
+        double cx[kChunk], cy[kChunk], px[kChunk], py[kChunk];
+        accumulate_cells<Order>(&sx[k0], &sy[k0], rec.data(), s.cells.data(), n_cells, cx, cy);
+        accumulate_ranges(&sx[k0], &sy[k0], &sr[k0], sx.data(), sy.data(), sm.data(), sr.data(),
+                          s.ranges.data(), n_ranges, px, py);
+        const std::uint32_t members = std::min<std::uint32_t>(kChunk, end - k0);
+        for (std::uint32_t k = 0; k < members; ++k) {
+          const std::uint32_t i = order[k0 + k];
+          ax[i] = g * (cx[k] + px[k]);
+          ay[i] = g * (cy[k] + py[k]);
+        }
       }
-      const auto members = static_cast<std::int64_t>(grp.end - grp.begin);
+      const auto members = static_cast<std::int64_t>(end - begin);
       s.cell_terms += members * static_cast<std::int64_t>(n_cells);
       s.pair_terms += members * static_cast<std::int64_t>(n_particles);
     }
@@ -658,12 +746,22 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   t.reserve_threads(threads);
 
   t.sort(in, n);
+  t.particles = static_cast<std::uint32_t>(n);
   t.leaf_count = 0;
   t.node_count = 1;
   t.build(0, 0, static_cast<std::uint32_t>(n), 0, theta);
   for (std::uint32_t k = 0; k < t.node_count; ++k) {
     const Node& nd = t.nodes[k];
     t.hot[k] = {nd.cx, nd.cy, nd.open, nd.reach, nd.begin, nd.end, nd.first_child, nd.n_children};
+    double* r = &t.rec[kRecord * k];
+    r[0] = nd.cx;
+    r[1] = nd.cy;
+    for (int f = 0; f < 8; ++f) {
+      const Complex& mu = nd.mu[kTerms[f].moment];
+      r[kTermFields[f].re] = mu.re;
+      if (kTermFields[f].im >= 0) r[kTermFields[f].im] = mu.im;
+    }
+    r[kRecord - 1] = 0;
   }
 
   const double g = in.gravitational_constant;
