@@ -50,16 +50,9 @@ World loaded_world(const std::vector<ParticleDef>& particles) {
 }
 
 void centre_of_mass(const World& w, double& cx, double& cy) {
-  const StateView s = w.state();
-  double m = 0;
-  cx = cy = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    cx += s.mass[k] * s.x[k];
-    cy += s.mass[k] * s.y[k];
-    m += s.mass[k];
-  }
-  cx /= m;
-  cy /= m;
+  const Point2 c = rubble::centre_of_mass(w.state());
+  cx = c.x;
+  cy = c.y;
 }
 
 // A hexagonal patch of 10 m disks, all lattice sites within hex distance
@@ -247,16 +240,11 @@ TEST(ImpactTarget, SurfaceParticleOfAGivenDiameterIsOnTheSurface) {
   EXPECT_DOUBLE_EQ(w.state().radius[static_cast<std::size_t>(plan.target)], kR);
   expect_contains(plan.description, "nearest to 90.0 deg");
   // It is a surface particle: the plain rule at its own polar angle picks it.
-  double cx = 0, cy = 0, m = 0;
   const StateView s = w.state();
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    cx += s.mass[k] * s.x[k];
-    cy += s.mass[k] * s.y[k];
-    m += s.mass[k];
-  }
+  const auto [cx, cy] = rubble::centre_of_mass(s);
   const auto t = static_cast<std::size_t>(plan.target);
   ImpactSpec plain = spec_of("surface");
-  plain.polar_angle_deg = std::atan2(s.y[t] - cy / m, s.x[t] - cx / m) * 180 / std::numbers::pi;
+  plain.polar_angle_deg = std::atan2(s.y[t] - cy, s.x[t] - cx) * 180 / std::numbers::pi;
   EXPECT_EQ(plan_impact(plain, w, kUnits).target, plan.target);
 }
 

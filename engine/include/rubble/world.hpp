@@ -114,6 +114,21 @@ struct StateView {
   std::size_t size() const { return x.size(); }
 };
 
+// The mass-weighted centre of the particles of a view (m); the sums run in
+// id order, so the result is the same bits wherever it is computed.
+struct Point2 {
+  double x = 0, y = 0;
+};
+inline Point2 centre_of_mass(const StateView& s) {
+  double cx = 0, cy = 0, m = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    cx += s.mass[k] * s.x[k];
+    cy += s.mass[k] * s.y[k];
+    m += s.mass[k];
+  }
+  return {cx / m, cy / m};
+}
+
 struct Energies {
   double kinetic_translational = 0;  // J
   double kinetic_rotational = 0;     // J

@@ -73,15 +73,12 @@ std::size_t network_changes(const std::vector<std::pair<int, int>>& a,
 // time a perched particle takes to roll off its support.
 double rattler_time(const World& w) {
   const StateView s = w.state();
-  double cx = 0, cy = 0, m = 0, d_max = 0;
+  const auto [cx, cy] = centre_of_mass(s);
+  double m = 0, d_max = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
-    cx += s.mass[k] * s.x[k];
-    cy += s.mass[k] * s.y[k];
     m += s.mass[k];
     d_max = std::max(d_max, 2 * s.radius[k]);
   }
-  cx /= m;
-  cy /= m;
   double r = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
     r = std::max(r, std::hypot(s.x[k] - cx, s.y[k] - cy) + s.radius[k]);
@@ -405,14 +402,8 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
     // Release boulders at rest one aggregate diameter above the surface,
     // spread over the upper half at fixed polar angles.
     const StateView s = w.state();
-    double cx = 0, cy = 0, m = 0, rmax = 0;
-    for (std::size_t k = 0; k < s.size(); ++k) {
-      cx += s.mass[k] * s.x[k];
-      cy += s.mass[k] * s.y[k];
-      m += s.mass[k];
-    }
-    cx /= m;
-    cy /= m;
+    const auto [cx, cy] = centre_of_mass(s);
+    double rmax = 0;
     for (std::size_t k = 0; k < s.size(); ++k) {
       rmax = std::max(rmax, std::hypot(s.x[k] - cx, s.y[k] - cy) + s.radius[k]);
     }

@@ -12,18 +12,6 @@ namespace rubble {
 
 namespace {
 
-void centre_of_mass(const StateView& s, double& cx, double& cy) {
-  double m = 0;
-  cx = cy = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    cx += s.mass[k] * s.x[k];
-    cy += s.mass[k] * s.y[k];
-    m += s.mass[k];
-  }
-  cx /= m;
-  cy /= m;
-}
-
 // |sum_c f_c . r_c| per particle: the trace of the stress numerator, large
 // on force chains (no areas needed).
 std::vector<double> virial_magnitude(const World& world) {
@@ -88,8 +76,7 @@ void chain_direction(const World& world, int p, double out[2]) {
   // Eigenvector of the smaller eigenvalue of the symmetric 2x2 tensor.
   const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);  // major axis
   double ex = -std::sin(theta), ey = std::cos(theta);         // minor axis
-  double cx, cy;
-  centre_of_mass(s, cx, cy);
+  const auto [cx, cy] = centre_of_mass(s);
   const auto k = static_cast<std::size_t>(p);
   if (ex * (cx - s.x[k]) + ey * (cy - s.y[k]) < 0) {
     ex = -ex;
@@ -103,8 +90,7 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
   const StateView s = world.state();
   const int n = static_cast<int>(s.size());
   if (n == 0) throw Error("impact: the aggregate is empty");
-  double cx, cy;
-  centre_of_mass(s, cx, cy);
+  const auto [cx, cy] = centre_of_mass(s);
   ImpactPlan plan;
   char buf[256];
 
