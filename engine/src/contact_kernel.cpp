@@ -31,15 +31,17 @@ struct alignas(64) Block {
   // Results.
   double nx[kBlock], ny[kBlock], delta[kBlock], fn[kBlock], ft[kBlock], mr[kBlock];
   double ds[kBlock], dr[kBlock], flags[kBlock], frac[kBlock], un[kBlock];
-  double excess[kBlock];  // S_n - max_stiffness_per_mass * m_eff (> 0: dt too large)
   double fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock];
 };
 
 // One kernel per combination of effects: the disabled terms are compiled
-// out, so no contact pays for an effect its scene does not use.
+// out, so no contact pays for an effect its scene does not use. Returns the
+// block's largest S_n - max_stiffness_per_mass * m_eff (> 0: dt too large
+// for some contact; a lane-wise max, exact in any order).
 template <bool kWithFriction, bool kWithRolling, bool kWithFailures>
-void compute_block(const ContactParams& cp, double dt_h, int m, Block& b) {
-#pragma omp simd
+double compute_block(const ContactParams& cp, double dt_h, int m, Block& b) {
+  double excess = -INFINITY;
+#pragma omp simd reduction(max : excess)
   for (int k = 0; k < m; ++k) {
     const double d = std::sqrt(b.d2[k]);
     const double nx = b.dx[k] / d, ny = b.dy[k] / d;
@@ -110,13 +112,14 @@ void compute_block(const ContactParams& cp, double dt_h, int m, Block& b) {
     b.frac[k] = delta / std::min(ri, rj);
     b.un[k] = u_n;
     // The omega dt check without a division: S_n / m_eff > limit.
-    b.excess[k] = s_n - cp.max_stiffness_per_mass * m_eff;
+    excess = std::max(excess, s_n - cp.max_stiffness_per_mass * m_eff);
     // Force of j on i, F_ij = -fn n + ft t, and the torques (contact.hpp).
     b.fx[k] = -fn * nx + ft * tx;
     b.fy[k] = -fn * ny + ft * ty;
     b.ti[k] = a_i * ft + mr;
     b.tj[k] = a_j * ft - mr;
   }
+  return excess;
 }
 
 // Particle access: packed bodies (the World), or separate arrays.
@@ -193,12 +196,12 @@ void contact_pass(const ContactParams& cp, const Source& body,
     }
 
     // 2. The contact law, in SIMD lanes.
-    compute_block<kWithFriction, kWithRolling, kWithFailures>(cp, dt_h, m, b);
+    excess =
+        std::max(excess, compute_block<kWithFriction, kWithRolling, kWithFailures>(cp, dt_h, m, b));
 
     // 3. Contacts and pair forces, in pair order.
     for (int k = 0; k < m; ++k) {
       if (b.frac[k] > out.worst.fraction) out.worst = {b.frac[k], b.i[k], b.j[k], b.un[k]};
-      excess = std::max(excess, b.excess[k]);
       const auto flags = static_cast<std::uint32_t>(b.flags[k]);
       if constexpr (kWithFailures) {
         out.sliding += (flags & kSliding) ? 1 : 0;
