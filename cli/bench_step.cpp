@@ -20,11 +20,12 @@
 //
 // Particle sources, in order (--source auto): the file given by --aggregate;
 // scenarios/aggregates/bidisperse_<N>.h5 (relative to the working folder);
-// "tiled": copies of the shipped N = 500 aggregate side by side when N is a
+// "tiled": copies of the shipped N = 500 aggregate packed in a disk when N is a
 // multiple of 500 (each copy keeps its formed contact network, so the
 // contact stage does realistic work); "synthetic": make_test_aggregate()'s
 // random disk, which has no contacts at the start (contact cost too low).
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -54,6 +55,7 @@ struct Options {
   int steps = 10000;
   int warmup = 200;
   int analysis_calls = 20;
+  int gravity_every = 1;
   double strike = 0.05;  // m/s, u_impact ~ 10 on the shipped aggregates
   std::string source = "auto";
   std::string aggregate;
@@ -72,15 +74,14 @@ struct Row {
   std::uint64_t hash = 0;
 };
 
-// k copies of `tile` on a square grid, each shifted so that neighbouring
-// copies are one largest diameter apart; contact history restarts at zero.
+// k copies of `tile` on the hexagonal lattice sites nearest the origin (a
+// disk-shaped aggregate of aggregates, so gravity sees a compact body as it
+// would in a larger formed aggregate), neighbouring copies one largest
+// diameter apart; contact history restarts at zero.
 World tiled_world(const World& tile, int copies, int threads) {
   const StateView s = tile.state();
-  double cx = 0, cy = 0, reach = 0, rmax = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    cx += s.x[i] / static_cast<double>(s.size());
-    cy += s.y[i] / static_cast<double>(s.size());
-  }
+  const auto [cx, cy] = centre_of_mass(s);
+  double reach = 0, rmax = 0;
   for (std::size_t i = 0; i < s.size(); ++i) {
     reach = std::max(reach, std::hypot(s.x[i] - cx, s.y[i] - cy) + s.radius[i]);
     rmax = std::max(rmax, s.radius[i]);
@@ -89,10 +90,22 @@ World tiled_world(const World& tile, int copies, int threads) {
   def.capacity = copies * tile.size();
   def.threads = threads;
   World w(def);
-  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(copies))));
   const double pitch = 2 * reach + 2 * rmax;
+  // Lattice sites sorted by distance (ties by angle): a deterministic disk.
+  std::vector<std::array<double, 3>> sites;
+  const int rings = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(copies)))) + 1;
+  for (int q = -rings; q <= rings; ++q) {
+    for (int r = -rings; r <= rings; ++r) {
+      const double x = pitch * (q + 0.5 * r), y = pitch * (std::sqrt(3.0) / 2) * r;
+      sites.push_back({std::hypot(x, y), x, y});
+    }
+  }
+  std::sort(sites.begin(), sites.end(), [](const auto& a, const auto& b) {
+    return a[0] != b[0] ? a[0] < b[0] : std::atan2(a[2], a[1]) < std::atan2(b[2], b[1]);
+  });
   for (int c = 0; c < copies; ++c) {
-    const double ox = pitch * (c % side) - cx, oy = pitch * (c / side) - cy;
+    const double ox = sites[static_cast<std::size_t>(c)][1] - cx;
+    const double oy = sites[static_cast<std::size_t>(c)][2] - cy;
     for (std::size_t i = 0; i < s.size(); ++i) {
       w.add_particle({.x = s.x[i] + ox,
                       .y = s.y[i] + oy,
@@ -197,6 +210,16 @@ Row run_one(const Options& o, int n, int threads) {
   Row r;
   r.threads = threads;
   World w = make_world(o, n, threads, r.source);
+  // What the figures mean by a full step: tree gravity at theta =
+  // 0.5 evaluated every step (an aggregate file keeps the effects it was
+  // formed with, e.g. gravity every 5 steps).
+  Effects e = w.def().effects;
+  e.gravity = GravityMode::self;
+  e.gravity_method = GravityMethod::tree;
+  e.tree_theta = 0.5;
+  e.gravity_every = o.gravity_every;
+  e.viscous_damping = 0;
+  w.set_effects(e);
   r.n = w.size();
   r.dt = w.dt();
   strike_surface(w, o.strike);
@@ -317,6 +340,9 @@ void add_bench_step(CLI::App& bench) {
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--steps", opts->steps, "Timed steps per configuration")->capture_default_str();
+  cmd->add_option("--gravity-every", opts->gravity_every, "Refresh tree gravity every k steps")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--warmup", opts->warmup, "Untimed steps before timing")->capture_default_str();
   cmd->add_option("--strike", opts->strike, "Speed (m/s) given to a surface particle, 0 = none")
       ->capture_default_str();
