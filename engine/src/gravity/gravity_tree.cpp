@@ -355,11 +355,11 @@ struct GravityTree::Impl {
   // Particles in sorted order (capacity + kChunk: a group's last chunk of
   // targets may read past the end; those lanes are never stored).
   std::vector<double> sx, sy, sm, sr;
-  // Nodes (2 capacity), leaves in Morton order.
+  // Nodes as built (2 capacity, ids with gaps: see build()).
   std::vector<Node> nodes;
-  std::vector<NodeHot> hot;  // traversal copy of nodes (2 capacity)
-  std::vector<double> rec;   // cell records, kRecord per node (2 capacity)
-  std::vector<std::uint32_t> leaves;
+  // Their traversal copies, dense ids (2 capacity).
+  std::vector<NodeHot> hot;
+  std::vector<double> rec;  // cell records, kRecord per node
   std::uint32_t node_count = 0, leaf_count = 0;
   std::uint32_t particles = 0;  // of the current call
   // Interaction lists, one per thread.
@@ -375,7 +375,6 @@ struct GravityTree::Impl {
     nodes.resize(2 * n);
     hot.resize(2 * n);
     rec.resize(2 * n * kRecord);
-    leaves.resize(n);
     for (auto& s : scratch) s.resize(n, 2 * n);
   }
   void reserve_threads(int threads) {
@@ -386,13 +385,14 @@ struct GravityTree::Impl {
   }
 
   void sort(const GravityInput& in, std::size_t n);
-  std::uint32_t build(std::uint32_t node, std::uint32_t begin, std::uint32_t end, int depth,
-                      double theta);
+  void build(std::uint32_t node, std::uint32_t begin, std::uint32_t end, double theta,
+             std::uint32_t region);
+  void compact();
   void finish_node(Node& nd, double theta) const;
   void walk(std::uint32_t begin, std::uint32_t end, Scratch& s, std::size_t& n_ranges,
             std::size_t& n_cells, std::size_t& n_particles) const;
   template <int Order>
-  void evaluate(double g, std::span<double> ax, std::span<double> ay, int threads);
+  void evaluate(double g, std::span<double> ax, std::span<double> ay);
 };
 
 // Stages 1-3: Morton keys, stable radix sort, gather.
@@ -455,11 +455,15 @@ void GravityTree::Impl::finish_node(Node& nd, double theta) const {
   nd.reach = delta + 0.5 * std::sqrt(lx * lx + ly * ly) + nd.rmax;
 }
 
-// Stage 4: builds the subtree of `node` over sorted particles [begin, end)
-// and returns the node count used so far. Children are allocated
-// contiguously in Morton order before recursing.
-std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, std::uint32_t end,
-                                       int depth, double theta) {
+// Stage 4: builds the subtree of `node` over sorted particles [begin, end).
+// Node ids come from `region`, a block of 2 (end - begin) - 2 ids that only
+// this subtree uses (a subtree of m particles has at most 2m - 1 nodes):
+// its children first, contiguous in Morton order, then one block per child.
+// Ids are thus a function of the tree alone, whichever thread builds which
+// subtree, and large subtrees are built as OpenMP tasks. The ids have gaps;
+// compact() renumbers the nodes densely for the traversal.
+void GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, std::uint32_t end,
+                              double theta, std::uint32_t region) {
   Node& nd = nodes[node];
   nd.begin = begin;
   nd.end = end;
@@ -504,9 +508,7 @@ std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, 
     }
     std::copy(std::begin(mu), std::end(mu), nd.mu);
     finish_node(nd, theta);
-    leaves[leaf_count++] = node;
-    stats.depth = std::max(stats.depth, depth);
-    return node_count;
+    return;
   }
   // The highest differing bit pair is the level of this node's split; the
   // 2-bit digit there is non-decreasing over the sorted range.
@@ -529,12 +531,24 @@ std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, 
   }
   std::uint32_t n_children = 0;
   for (int c = 0; c < 4; ++c) n_children += bounds[c + 1] > bounds[c] ? 1u : 0u;
-  const std::uint32_t first = node_count;
-  node_count += n_children;
-  std::uint32_t child = first;
+  const std::uint32_t first = region;
+  std::uint32_t child = first, block = region + n_children;
+  // Subtrees of at least kTaskParticles particles are tasks (they are only
+  // deferred inside a parallel region with more than one thread).
+  constexpr std::uint32_t kTaskParticles = 256;
   for (int c = 0; c < 4; ++c) {
-    if (bounds[c + 1] > bounds[c]) build(child++, bounds[c], bounds[c + 1], depth + 1, theta);
+    const std::uint32_t b = bounds[c], e = bounds[c + 1];
+    if (e == b) continue;
+    if (e - b >= kTaskParticles) {
+#pragma omp task default(none) firstprivate(child, b, e, theta, block)
+      build(child, b, e, theta, block);
+    } else {
+      build(child, b, e, theta, block);
+    }
+    ++child;
+    block += 2 * (e - b) - 2;
   }
+#pragma omp taskwait
   // Moments of the children (nodes[] does not reallocate: sized by reserve).
   Node& p = nodes[node];
   p.first_child = first;
@@ -563,6 +577,8 @@ std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, 
   // Shift each child's moments from its centre of mass to the parent's:
   // with w = q + t (t = child centre - parent centre),
   //   mu'_ab = sum_{i<=a, j<=b} C(a,i) C(b,j) t^(a-i) conj(t)^(b-j) mu_ij.
+  // The child's dipole terms (i + j = 1) vanish about its centre of mass
+  // (what is stored there is rounding) and are skipped.
   constexpr double kBinomial[5][5] = {
       {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
   Complex mu[kMoments] = {};
@@ -575,15 +591,20 @@ std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, 
       tp[e] = tp[e - 1] * t;
       tq[e] = tq[e - 1] * conj(t);
     }
-    auto child_mu = [&](int i, int j) {
-      return i >= j ? ch.mu[moment_index(i, j)] : conj(ch.mu[moment_index(j, i)]);
-    };
+    Complex tpq[5][5], cm[5][5];  // t^u conj(t)^v; the child's mu_ij for all i, j
+    for (int u = 0; u <= 4; ++u) {
+      for (int v = 0; u + v <= 4; ++v) {
+        tpq[u][v] = tp[u] * tq[v];
+        cm[u][v] = u >= v ? ch.mu[moment_index(u, v)] : conj(ch.mu[moment_index(v, u)]);
+      }
+    }
     for (int a = 0; a <= 4; ++a) {
       for (int b = 0; b <= a && a + b <= 4; ++b) {
         Complex sum{};
         for (int i = 0; i <= a; ++i) {
           for (int j = 0; j <= b; ++j) {
-            const Complex v = tp[a - i] * tq[b - j] * child_mu(i, j);
+            if (i + j == 1) continue;
+            const Complex v = tpq[a - i][b - j] * cm[i][j];
             const double coeff = kBinomial[a][i] * kBinomial[b][j];
             sum.re += coeff * v.re;
             sum.im += coeff * v.im;
@@ -597,7 +618,48 @@ std::uint32_t GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, 
   }
   std::copy(std::begin(mu), std::end(mu), p.mu);
   finish_node(p, theta);
-  return node_count;
+}
+
+// Stage 4b: the traversal copies (hot, rec) of the nodes in the order a
+// serial depth-first build with contiguous children would number them
+// (dense ids, siblings adjacent, the root first), leaves in Morton order.
+void GravityTree::Impl::compact() {
+  struct Item {
+    std::uint32_t old_id, new_id;
+    int depth;
+  };
+  Item stack[kStackSize];
+  int top = 0;
+  stack[top++] = {0, 0, 0};
+  std::uint32_t next = 1;
+  node_count = 0;
+  leaf_count = 0;
+  while (top > 0) {
+    const Item it = stack[--top];
+    const Node& nd = nodes[it.old_id];
+    const std::uint32_t first = next;
+    next += nd.n_children;
+    hot[it.new_id] = {nd.cx, nd.cy, nd.open, nd.reach, nd.begin, nd.end, first, nd.n_children};
+    double* r = &rec[kRecord * it.new_id];
+    r[0] = nd.cx;
+    r[1] = nd.cy;
+    for (int f = 0; f < 8; ++f) {
+      const Complex& mu = nd.mu[kTerms[f].moment];
+      r[kTermFields[f].re] = mu.re;
+      if (kTermFields[f].im >= 0) r[kTermFields[f].im] = mu.im;
+    }
+    r[kRecord - 1] = 0;
+    ++node_count;
+    if (nd.n_children == 0) {
+      ++leaf_count;
+      stats.depth = std::max(stats.depth, it.depth);
+    }
+    // Reverse push: children pop in Morton order (only the leaf count and
+    // depth see this order; the ids are fixed above).
+    for (std::uint32_t k = nd.n_children; k-- > 0;) {
+      stack[top++] = {nd.first_child + k, first + k, it.depth + 1};
+    }
+  }
 }
 
 // Stage 5a: the interaction lists of one group (a leaf). A cell is accepted
@@ -656,16 +718,15 @@ void GravityTree::Impl::walk(std::uint32_t begin, std::uint32_t end, Scratch& s,
 
 // Stage 5b: every group's lists, then its members' sums, kChunk members
 // at a time.
+// Called by every thread of the team (an orphaned worksharing loop).
 template <int Order>
-void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<double> ay,
-                                 int threads) {
+void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<double> ay) {
   const auto groups = static_cast<long>((particles + kGroup - 1) / kGroup);
-  for (auto& s : scratch) s.cell_terms = s.pair_terms = 0;
+  Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
+  s.cell_terms = s.pair_terms = 0;
+  {
     // Any schedule gives the same results (each group is self-contained);
     // dynamic balances groups of different cost.
-#pragma omp parallel num_threads(threads) if (threads > 1)
-  {
-    Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 4)
     for (long gi = 0; gi < groups; ++gi) {
       const auto begin = static_cast<std::uint32_t>(gi) * kGroup;
@@ -745,36 +806,30 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   t.reserve(n);
   t.reserve_threads(threads);
 
-  t.sort(in, n);
   t.particles = static_cast<std::uint32_t>(n);
-  t.leaf_count = 0;
-  t.node_count = 1;
-  t.build(0, 0, static_cast<std::uint32_t>(n), 0, theta);
-  for (std::uint32_t k = 0; k < t.node_count; ++k) {
-    const Node& nd = t.nodes[k];
-    t.hot[k] = {nd.cx, nd.cy, nd.open, nd.reach, nd.begin, nd.end, nd.first_child, nd.n_children};
-    double* r = &t.rec[kRecord * k];
-    r[0] = nd.cx;
-    r[1] = nd.cy;
-    for (int f = 0; f < 8; ++f) {
-      const Complex& mu = nd.mu[kTerms[f].moment];
-      r[kTermFields[f].re] = mu.re;
-      if (kTermFields[f].im >= 0) r[kTermFields[f].im] = mu.im;
-    }
-    r[kRecord - 1] = 0;
-  }
-
+  for (auto& s : t.scratch) s.cell_terms = s.pair_terms = 0;
   const double g = in.gravitational_constant;
-  switch (t.expansion_order) {
-    case 2:
-      t.evaluate<2>(g, ax, ay, threads);
-      break;
-    case 3:
-      t.evaluate<3>(g, ax, ay, threads);
-      break;
-    default:
-      t.evaluate<4>(g, ax, ay, threads);
-      break;
+  // One parallel region for all stages (one fork/join per call).
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+#pragma omp single
+    {
+      t.sort(in, n);
+      t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
+    }
+#pragma omp single
+    t.compact();
+    switch (t.expansion_order) {
+      case 2:
+        t.evaluate<2>(g, ax, ay);
+        break;
+      case 3:
+        t.evaluate<3>(g, ax, ay);
+        break;
+      default:
+        t.evaluate<4>(g, ax, ay);
+        break;
+    }
   }
   t.stats.nodes = static_cast<int>(t.node_count);
   t.stats.leaves = static_cast<int>(t.leaf_count);
