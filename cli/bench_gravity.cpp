@@ -8,13 +8,16 @@
 // The aggregate is make_test_aggregate(): N bi-disperse spheres (d = 5 /
 // 10 m, equal numbers, rho = 3400) packed at filling 0.77 in a disk. Each
 // time is the minimum over repetitions (at least 5 and 0.5 s of work), the
-// usual estimator on a shared machine. The tree's error is the relative
+// usual estimator on a shared machine; the tree rows also give the minimum
+// process CPU time (all threads), and every N its load average. The tree's error is the relative
 // force error per particle against direct summation,
 // |a_tree - a_direct| / |a_direct|: median, 99th percentile, max.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,21 +43,39 @@ struct Options {
 
 constexpr double kThetas[] = {0.3, 0.5, 0.7, 1.0};
 
+// CPU time (s) of the whole process, all threads.
+double process_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 // Minimum wall time (s) of fn() over at least 5 runs and 0.5 s in total
-// (a single run when one takes longer than 1 s).
+// (a single run when one takes longer than 1 s); *cpu (if given) receives
+// the minimum process CPU time of a run (all threads): on a shared machine
+// a one-thread run's CPU time is what it costs, its wall time includes
+// preemption.
 template <class Fn>
-double time_min(Fn&& fn) {
+double time_min(Fn&& fn, double* cpu = nullptr) {
   using clock = std::chrono::steady_clock;
-  double best = 1e300, total = 0;
+  double best = 1e300, best_cpu = 1e300, total = 0;
   for (int rep = 0; rep < 1000; ++rep) {
+    const double c0 = process_cpu_seconds();
     const auto t0 = clock::now();
     fn();
     const double t = std::chrono::duration<double>(clock::now() - t0).count();
+    best_cpu = std::min(best_cpu, process_cpu_seconds() - c0);
     best = std::min(best, t);
     total += t;
     if ((rep >= 4 && total >= 0.5) || t > 1.0) break;
   }
+  if (cpu != nullptr) *cpu = best_cpu;
   return best;
+}
+
+double load_average() {
+  double load[1] = {0};
+  return getloadavg(load, 1) == 1 ? load[0] : -1;
 }
 
 struct Row {
@@ -62,15 +83,17 @@ struct Row {
   double theta = 0;    // tree only
   int n = 0;
   double ms = 0;
+  double cpu_ms = 0;  // minimum process CPU time of a run (all threads)
   double err_median = 0, err_p99 = 0, err_max = 0;
 };
 
 void print_json(const Row& r) {
   std::string theta = r.method == "tree" ? std::to_string(r.theta) : "null";
   std::printf(
-      "{\"method\": \"%s\", \"theta\": %s, \"n\": %d, \"ms\": %.6g, \"err_median\": %.4g, "
-      "\"err_p99\": %.4g, \"err_max\": %.4g}\n",
-      r.method.c_str(), theta.c_str(), r.n, r.ms, r.err_median, r.err_p99, r.err_max);
+      "{\"method\": \"%s\", \"theta\": %s, \"n\": %d, \"ms\": %.6g, \"cpu_ms\": %.6g, "
+      "\"err_median\": %.4g, \"err_p99\": %.4g, \"err_max\": %.4g, \"load\": %.2f}\n",
+      r.method.c_str(), theta.c_str(), r.n, r.ms, r.cpu_ms, r.err_median, r.err_p99, r.err_max,
+      load_average());
   std::fflush(stdout);
 }
 
@@ -101,10 +124,12 @@ std::vector<Row> run_one(const Options& o, int n) {
   std::vector<Row> rows;
   const double pairs = static_cast<double>(n) * static_cast<double>(n - 1);
 
-  const double t_direct = time_min([&] { gravity_direct(in, dx, dy, o.threads); });
-  rows.push_back({"direct", 0, n, 1e3 * t_direct});
+  double cpu_direct = 0;
+  const double t_direct = time_min([&] { gravity_direct(in, dx, dy, o.threads); }, &cpu_direct);
+  rows.push_back({"direct", 0, n, 1e3 * t_direct, 1e3 * cpu_direct});
   if (!o.json) {
-    std::printf("N = %d (disk radius %.1f m), threads = %d\n", n, a.disk_radius, o.threads);
+    std::printf("N = %d (disk radius %.1f m), threads = %d, load %.1f\n", n, a.disk_radius,
+                o.threads, load_average());
     std::printf("  direct          %10.3f ms   %.3f ns/pair\n", 1e3 * t_direct,
                 1e9 * t_direct / pairs);
   }
@@ -124,23 +149,28 @@ std::vector<Row> run_one(const Options& o, int n) {
   GravityTree tree;
   tree.set_order(o.order);
   for (double theta : kThetas) {
-    const double t = time_min([&] { tree.accelerations(in, theta, tx, ty, o.threads); });
+    double cpu = 0;
+    const double t = time_min([&] { tree.accelerations(in, theta, tx, ty, o.threads); }, &cpu);
     std::vector<double> e(un);
     for (std::size_t i = 0; i < un; ++i) {
       e[i] = std::hypot(tx[i] - dx[i], ty[i] - dy[i]) / std::hypot(dx[i], dy[i]);
     }
     std::sort(e.begin(), e.end());
-    Row r{"tree",    theta,
-          n,         1e3 * t,
-          e[un / 2], e[std::min(un - 1, static_cast<std::size_t>(0.99 * static_cast<double>(n)))],
+    Row r{"tree",
+          theta,
+          n,
+          1e3 * t,
+          1e3 * cpu,
+          e[un / 2],
+          e[std::min(un - 1, static_cast<std::size_t>(0.99 * static_cast<double>(n)))],
           e[un - 1]};
     rows.push_back(r);
     if (!o.json) {
       const auto& s = tree.stats();
       std::printf(
-          "  tree theta %.1f  %10.3f ms   x%-6.1f err median %.2e p99 %.2e max %.2e   "
+          "  tree theta %.1f  %10.3f ms (CPU %.3f)  x%-6.1f err median %.2e p99 %.2e max %.2e   "
           "(%.0f cell + %.0f pair terms per particle)\n",
-          theta, r.ms, t_direct / t, r.err_median, r.err_p99, r.err_max,
+          theta, r.ms, r.cpu_ms, t_direct / t, r.err_median, r.err_p99, r.err_max,
           static_cast<double>(s.cell_interactions) / n,
           static_cast<double>(s.pair_interactions) / n);
     }

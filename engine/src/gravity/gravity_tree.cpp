@@ -1,7 +1,7 @@
 // gravity_tree.cpp — Barnes-Hut quadtree (see rubble/gravity.hpp).
 //
-// Each call rebuilds the tree from scratch (for N = 3000 this costs far less
-// than the traversal) in five stages:
+// Each call rebuilds the tree from scratch (for N = 3000 this costs ~10% of
+// the call) in five stages, all inside one OpenMP parallel region:
 //   1. bounding box and 42-bit Morton keys of the particle centres;
 //   2. stable LSD radix sort of the keys, starting from index order, so
 //      equal keys keep their index order: the order is a pure function of
@@ -12,13 +12,17 @@
 //      most 2N - 1 nodes) unless it holds <= leaf_size particles or all its
 //      keys are equal (coincident centres: a bucket leaf, so never infinite
 //      recursion); multipole moments are computed for leaves from their
-//      particles and shifted to the parents bottom-up;
-//   5. traversal per leaf ("group"): one walk of the tree builds the leaf's
-//      interaction lists (accepted cells, and the particles of opened
-//      leaves), then every particle of the leaf sums them in list order with
-//      the lane-split loops of pair_kernel.hpp. A particle's result depends
-//      only on its leaf's lists, so it is identical for any thread count and
-//      schedule.
+//      particles and shifted to the parents bottom-up; large subtrees are
+//      OpenMP tasks, node ids are fixed by the tree (see build()), and the
+//      nodes are then copied densely into the traversal arrays;
+//   5. traversal per group of kGroup = 16 consecutive particles in Morton
+//      order: one walk of the tree builds the group's interaction lists
+//      (ids of accepted cells; index ranges of the particles of opened
+//      leaves), then the group's particles, 8 at a time in SIMD lanes, sum
+//      them in list order. A particle's result depends only on its group's
+//      lists, so it is identical for any thread count and schedule.
+// Where the time goes (N = 3000, theta = 0.5, one thread, perf samples):
+// exact pairs ~40%, multipole terms ~35%, walks ~13%, build ~9%, sort ~3%.
 // All buffers are sized by reserve() or the first call with a larger N (or
 // more threads); later calls do not allocate.
 #include <omp.h>
@@ -361,7 +365,8 @@ struct GravityTree::Impl {
   std::vector<NodeHot> hot;
   std::vector<double> rec;  // cell records, kRecord per node
   std::uint32_t node_count = 0, leaf_count = 0;
-  std::uint32_t particles = 0;  // of the current call
+  std::uint32_t particles = 0;                   // of the current call
+  double key_x0 = 0, key_y0 = 0, key_scale = 0;  // Morton quantisation
   // Interaction lists, one per thread.
   std::vector<Scratch> scratch;
 
@@ -395,45 +400,61 @@ struct GravityTree::Impl {
   void evaluate(double g, std::span<double> ax, std::span<double> ay);
 };
 
-// Stages 1-3: Morton keys, stable radix sort, gather.
+// Stages 1-3: Morton keys, stable radix sort, gather. Called by every
+// thread of the team: keys and gather are split between them (each element
+// is a pure function of the inputs), the bounding box and the radix passes
+// are serial.
 void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
-  double xmin = in.x[0], xmax = in.x[0], ymin = in.y[0], ymax = in.y[0];
-  for (std::size_t i = 1; i < n; ++i) {
-    xmin = std::min(xmin, in.x[i]);
-    xmax = std::max(xmax, in.x[i]);
-    ymin = std::min(ymin, in.y[i]);
-    ymax = std::max(ymax, in.y[i]);
+#pragma omp single
+  {
+    double xmin = in.x[0], xmax = in.x[0], ymin = in.y[0], ymax = in.y[0];
+    for (std::size_t i = 1; i < n; ++i) {
+      xmin = std::min(xmin, in.x[i]);
+      xmax = std::max(xmax, in.x[i]);
+      ymin = std::min(ymin, in.y[i]);
+      ymax = std::max(ymax, in.y[i]);
+    }
+    const double side = std::max(xmax - xmin, ymax - ymin);
+    // All centres coincident: any scale works, every key is 0.
+    key_scale = side > 0 ? static_cast<double>(kKeyMax) / side : 0.0;
+    key_x0 = xmin;
+    key_y0 = ymin;
   }
-  const double side = std::max(xmax - xmin, ymax - ymin);
-  // All centres coincident: any scale works, every key is 0.
-  const double scale = side > 0 ? static_cast<double>(kKeyMax) / side : 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    keys[i] = morton2(quantise(in.x[i], xmin, scale), quantise(in.y[i], ymin, scale));
+  const auto count = static_cast<long>(n);
+#pragma omp for schedule(static)
+  for (long li = 0; li < count; ++li) {
+    const auto i = static_cast<std::size_t>(li);
+    keys[i] = morton2(quantise(in.x[i], key_x0, key_scale), quantise(in.y[i], key_y0, key_scale));
     order[i] = static_cast<std::uint32_t>(i);
   }
-  // LSD radix sort, kRadixBits per pass; passes whose digit is the same for
-  // every key are skipped. Each pass is stable, so ties stay in index order.
-  std::uint64_t all_or = 0, all_and = ~std::uint64_t{0};
-  for (std::size_t i = 0; i < n; ++i) {
-    all_or |= keys[i];
-    all_and &= keys[i];
-  }
-  for (int shift = 0; shift < 2 * kKeyBits; shift += kRadixBits) {
-    const std::uint64_t mask = (kRadixSize - 1) << shift;
-    if (((all_or ^ all_and) & mask) == 0) continue;
-    std::fill(counts.begin(), counts.end(), 0u);
-    for (std::size_t i = 0; i < n; ++i) ++counts[(keys[i] >> shift) & (kRadixSize - 1)];
-    std::uint32_t sum = 0;
-    for (auto& c : counts) sum += std::exchange(c, sum);
+#pragma omp single
+  {
+    // LSD radix sort, kRadixBits per pass; passes whose digit is the same for
+    // every key are skipped. Each pass is stable, so ties stay in index order.
+    std::uint64_t all_or = 0, all_and = ~std::uint64_t{0};
     for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t slot = counts[(keys[i] >> shift) & (kRadixSize - 1)]++;
-      keys_tmp[slot] = keys[i];
-      order_tmp[slot] = order[i];
+      all_or |= keys[i];
+      all_and &= keys[i];
     }
-    keys.swap(keys_tmp);
-    order.swap(order_tmp);
+    for (int shift = 0; shift < 2 * kKeyBits; shift += kRadixBits) {
+      const std::uint64_t mask = (kRadixSize - 1) << shift;
+      if (((all_or ^ all_and) & mask) == 0) continue;
+      std::fill(counts.begin(), counts.end(), 0u);
+      for (std::size_t i = 0; i < n; ++i) ++counts[(keys[i] >> shift) & (kRadixSize - 1)];
+      std::uint32_t sum = 0;
+      for (auto& c : counts) sum += std::exchange(c, sum);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t slot = counts[(keys[i] >> shift) & (kRadixSize - 1)]++;
+        keys_tmp[slot] = keys[i];
+        order_tmp[slot] = order[i];
+      }
+      keys.swap(keys_tmp);
+      order.swap(order_tmp);
+    }
   }
-  for (std::size_t k = 0; k < n; ++k) {
+#pragma omp for schedule(static)
+  for (long lk = 0; lk < count; ++lk) {
+    const auto k = static_cast<std::size_t>(lk);
     const std::uint32_t i = order[k];
     sx[k] = in.x[i];
     sy[k] = in.y[i];
@@ -723,7 +744,6 @@ template <int Order>
 void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<double> ay) {
   const auto groups = static_cast<long>((particles + kGroup - 1) / kGroup);
   Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
-  s.cell_terms = s.pair_terms = 0;
   {
     // Any schedule gives the same results (each group is self-contained);
     // dynamic balances groups of different cost.
@@ -812,11 +832,9 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   // One parallel region for all stages (one fork/join per call).
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
+    t.sort(in, n);
 #pragma omp single
-    {
-      t.sort(in, n);
-      t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
-    }
+    t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
 #pragma omp single
     t.compact();
     switch (t.expansion_order) {
