@@ -400,12 +400,10 @@ struct GravityTree::Impl {
   void evaluate(double g, std::span<double> ax, std::span<double> ay);
 };
 
-// Stages 1-3: Morton keys, stable radix sort, gather. Called by every
-// thread of the team: keys and gather are split between them (each element
-// is a pure function of the inputs), the bounding box and the radix passes
-// are serial.
+// Stages 1-3: Morton keys, stable radix sort, gather. Serial: splitting
+// keys and gather between threads gained ~2% on a quiet machine and cost a
+// lot on a loaded one (every barrier waits for a descheduled thread).
 void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
-#pragma omp single
   {
     double xmin = in.x[0], xmax = in.x[0], ymin = in.y[0], ymax = in.y[0];
     for (std::size_t i = 1; i < n; ++i) {
@@ -421,13 +419,11 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
     key_y0 = ymin;
   }
   const auto count = static_cast<long>(n);
-#pragma omp for schedule(static)
   for (long li = 0; li < count; ++li) {
     const auto i = static_cast<std::size_t>(li);
     keys[i] = morton2(quantise(in.x[i], key_x0, key_scale), quantise(in.y[i], key_y0, key_scale));
     order[i] = static_cast<std::uint32_t>(i);
   }
-#pragma omp single
   {
     // LSD radix sort, kRadixBits per pass; passes whose digit is the same for
     // every key are skipped. Each pass is stable, so ties stay in index order.
@@ -452,7 +448,6 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
       order.swap(order_tmp);
     }
   }
-#pragma omp for schedule(static)
   for (long lk = 0; lk < count; ++lk) {
     const auto k = static_cast<std::size_t>(lk);
     const std::uint32_t i = order[k];
@@ -747,7 +742,7 @@ void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<doubl
   {
     // Any schedule gives the same results (each group is self-contained);
     // dynamic balances groups of different cost.
-#pragma omp for schedule(dynamic, 4)
+#pragma omp for schedule(dynamic, 4) nowait
     for (long gi = 0; gi < groups; ++gi) {
       const auto begin = static_cast<std::uint32_t>(gi) * kGroup;
       const std::uint32_t end = std::min(particles, begin + kGroup);
@@ -829,14 +824,19 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   t.particles = static_cast<std::uint32_t>(n);
   for (auto& s : t.scratch) s.cell_terms = s.pair_terms = 0;
   const double g = in.gravitational_constant;
-  // One parallel region for all stages (one fork/join per call).
+  // One parallel region for all stages, with one barrier inside: on a
+  // loaded machine each synchronisation point can wait for a descheduled
+  // thread for a whole time slice.
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    t.sort(in, n);
+    // Sort, build and copy on one thread (the others pick up the build's
+    // tasks at the barrier that ends this block), then the groups.
 #pragma omp single
-    t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
-#pragma omp single
-    t.compact();
+    {
+      t.sort(in, n);
+      t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
+      t.compact();
+    }
     switch (t.expansion_order) {
       case 2:
         t.evaluate<2>(g, ax, ay);
