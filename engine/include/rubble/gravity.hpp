@@ -35,7 +35,7 @@ double gravity_potential_energy(const GravityInput& in, int threads);
 // What the last GravityTree::accelerations() call did.
 struct GravityTreeStats {
   int nodes = 0;                       // tree nodes built
-  int leaves = 0;                      // leaves (= traversal groups)
+  int leaves = 0;                      // leaves
   int depth = 0;                       // deepest leaf (root = 0)
   std::int64_t cell_interactions = 0;  // particle-cell multipole terms
   std::int64_t pair_interactions = 0;  // particle-particle terms (exact law)
@@ -45,19 +45,20 @@ struct GravityTreeStats {
 // 4, default; order 2 = monopole + quadrupole, see set_order: for flat cells
 // the quadrupole's truncation errors add up coherently, and order 4 is ~20x
 // more accurate at the same theta for ~20% more time). At theta = 0.5 the
-// relative force error on a 3000-particle disk is 2.4e-5 (median), 3.1e-4
+// relative force error on a 3000-particle disk is 1.8e-5 (median), 2.6e-4
 // (99th percentile); bench/results/gravity-*.md. Allocates only when
 // the particle count (or thread count) grows past what it has seen;
 // deterministic build and traversal (same tree for the same positions,
 // results bitwise independent of the thread count).
 //
-// Opening criterion, per leaf of up to leaf_size particles (a "group"): a
-// cell is used as a multipole only if the distance d from its centre of mass
-// to the group's bounding box satisfies d > l / theta + delta (l = longest
-// side of the box of the cell's centres, delta = offset of its centre of mass
-// from the box centre; Barnes 1994) and no sphere of the cell can touch a
-// sphere of the group. All other interactions, including every overlapping
-// pair, use the exact pair law above.
+// Opening criterion, per group of 16 particles consecutive in Morton
+// order (one tree walk per group): a cell is used as a multipole only if
+// the distance d from its centre of mass to the group's bounding box
+// satisfies d > l / theta + delta (l = longest side of the box of the cell's
+// centres, delta = offset of its centre of mass from the box centre; Barnes
+// 1994) and no sphere of the cell can touch a sphere of the group. All other
+// interactions, including every overlapping pair, use the exact pair law
+// above.
 class GravityTree {
  public:
   GravityTree();
