@@ -478,6 +478,48 @@ TEST(Stability, TimeStepBoundRefusesOnlyUnstableContacts) {
   }
 }
 
+// The check follows set_material and set_dt (the formation softens the
+// modulus, then stiffens it and shortens dt): two spheres meeting at 0.05 m/s
+// with dt = 1/30 of the collision time at E / 1000 are refused once E is
+// raised to its true value mid-contact (t_c shrinks 1000^0.4 = 16x: ~2 steps
+// per collision), and accepted after set_dt to 1/30 of the true t_c (the
+// stored energy then drives a ~30x faster collision, omega dt ~ 0.25).
+World touching_pair_at_soft_modulus() {
+  const double r = 2.5, v = 0.05;
+  Material soft;
+  soft.youngs_modulus *= 1e-3;
+  WorldDef def = default_world_def();
+  def.capacity = 2;
+  def.material = soft;
+  def.dt = hertz_contact_time(soft, r, r, v) / 30;
+  def.effects.gravity = GravityMode::none;
+  World w(def);
+  w.add_particle({.x = -r - 1e-4, .y = 0, .radius = r, .vx = 0.5 * v});
+  w.add_particle({.x = r + 1e-4, .y = 0, .radius = r, .vx = -0.5 * v});
+  while (w.contacts().empty() && w.step_count() < 1000) w.step();
+  w.step(3);
+  return w;
+}
+
+TEST(Stability, TimeStepCheckFollowsMaterialAndDt) {
+  World w = touching_pair_at_soft_modulus();
+  ASSERT_FALSE(w.contacts().empty()) << "not in contact when stiffened";
+  w.set_material(Material{});
+  std::string message;
+  try {
+    w.step();
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("omega dt = "), std::string::npos) << "not refused: " << message;
+
+  World again = touching_pair_at_soft_modulus();
+  again.set_material(Material{});
+  again.set_dt(hertz_contact_time(Material{}, 2.5, 2.5, 0.05) / 30);
+  EXPECT_NO_THROW(again.step(2000));
+  EXPECT_TRUE(again.contacts().empty()) << "the pair did not separate";
+}
+
 // The same through a scenario run: dt_s far too large on the shipped
 // aggregate with the u = 1000 impact stops the run with that message, and
 // leaves no finished record behind.
