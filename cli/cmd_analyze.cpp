@@ -370,6 +370,7 @@ void run_analyze(const Options& opt) {
     ps.radius = st.radius;
     ps.pre_trace = s.trace;
     ps.pre_coordination = t.coordination;
+    ps.pre_contacts = first.contacts;
     ps.units = units;
     ps.dt = rec.meta().world.dt;
     ps.impact_time = im.time;

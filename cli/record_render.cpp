@@ -136,6 +136,13 @@ RenderOutputs render_record(const std::string& record_path, const RenderJob& job
   }
   std::vector<double> stress_nd;
   std::vector<render::ContactPair> pairs;
+  // The pre-impact state is frame 0 (recorded before the first step).
+  const PreImpactFlags pre_flags(f0.contacts);
+  std::vector<std::int32_t> pre_coordination(st.radius.size(), 0), coordination;
+  for (const Contact& c : f0.contacts) {
+    ++pre_coordination[static_cast<std::size_t>(c.i)];
+    ++pre_coordination[static_cast<std::size_t>(c.j)];
+  }
   for (std::size_t q = 0; q < frames.size(); ++q) {
     const RecordFrame f = rec.frame(frames[q]);
     render::LayerInputs in;
@@ -151,10 +158,27 @@ RenderOutputs render_record(const std::string& record_path, const RenderJob& job
       for (std::size_t k = 0; k < f.stress.size(); ++k) stress_nd[k] = f.stress[k] * scale;
       in.stress = stress_nd;
     }
+    // Failures and scattered particles are the response's: flags a pair
+    // already had before the impact, and particles that had no contact
+    // then, are not drawn as such (PreImpactFlags, FrameMetrics::scattered).
     pairs.clear();
-    for (const Contact& c : f.contacts) pairs.push_back({c.i, c.j, c.flags});
+    for (const Contact& c : f.contacts) pairs.push_back({c.i, c.j, pre_flags.new_flags(c)});
     if (rec.fields().contacts) in.contacts = pairs;
-    if (!f.coordination.empty()) in.coordination = f.coordination;
+    if (!f.coordination.empty() || rec.fields().contacts) {
+      if (!f.coordination.empty()) {
+        coordination.assign(f.coordination.begin(), f.coordination.end());
+      } else {
+        coordination.assign(st.radius.size(), 0);
+        for (const Contact& c : f.contacts) {
+          ++coordination[static_cast<std::size_t>(c.i)];
+          ++coordination[static_cast<std::size_t>(c.j)];
+        }
+      }
+      for (std::size_t k = 0; k < coordination.size() && k < pre_coordination.size(); ++k) {
+        if (pre_coordination[k] == 0) coordination[k] = -1;
+      }
+      in.coordination = coordination;
+    }
     in.impact = impact;
     in.tau = f.time / meta.units.t0;
     in.v0 = meta.units.v0;

@@ -206,6 +206,7 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   ps.radius = st.radius;
   ps.pre_trace = res.structure.trace;
   ps.pre_coordination = res.structure.tessellation.coordination;
+  ps.pre_contacts = f0.contacts;
   ps.units = res.units;
   ps.dt = rr.plan.dt;
   ps.impact_time = 0;

@@ -229,11 +229,28 @@ struct PropagationOptions {
   double bin_width = 1.0;      // chain-speed distance bins (units of l0)
 };
 
+// Failure flags already set before the impact, per contact pair. A static
+// packing rests with many contacts at their Coulomb or rolling cap (the
+// shipped N = 3000 aggregate: ~90 sliding, ~540 rolling); those are not
+// failure events of the response, so new_flags() keeps only the bits that
+// were not set on the same pair (i, j) before the impact.
+class PreImpactFlags {
+ public:
+  PreImpactFlags() = default;
+  explicit PreImpactFlags(std::span<const Contact> pre_impact);
+  std::uint32_t new_flags(const Contact& c) const;
+
+ private:
+  std::vector<std::uint64_t> keys_;  // (i << 32 | j), sorted
+  std::vector<std::uint32_t> flags_;
+};
+
 // The pre-impact configuration and the impact.
 struct PropagationSetup {
   std::span<const double> x, y, mass, radius;      // (N) pre-impact, SI
   std::span<const double> pre_trace;               // (N) Tr(sigma~0), NaN where undefined
   std::span<const std::int32_t> pre_coordination;  // (N) pre-impact contacts, or empty
+  std::span<const Contact> pre_contacts;  // pre-impact contacts: their flags are not failures
   Units units{};
   double dt = 0;           // step (s)
   double impact_time = 0;  // run time of the impulse (s): tau = (t - impact_time)/t0
@@ -268,8 +285,10 @@ struct FrameMetrics {
   std::array<int, 8> moving_sector{};
   double u_w = 0;  // (D(tau) - D(tau - T)) / T, NaN before tau0 + T
   double eta = 0;  // N(S1 n S2) / N(S2), NaN without stress
-  // Contact measures; -1 when the frame carries no contacts.
-  int sliding = 0, rolling = 0;  // contacts with the failure flag
+  // Contact measures; -1 when the frame carries no contacts. Failures are
+  // flags set now but not on the same pair before the impact (with
+  // PropagationSetup::pre_contacts; without it, every flag set now).
+  int sliding = 0, rolling = 0;  // contacts that failed since the impact
   int failures_chain_pair = 0;   // failing contacts between a chain and a non-chain particle
   std::vector<FailureEvent> failures;
   int zero_coordination = 0;            // particles without contacts
@@ -322,6 +341,7 @@ class PropagationAnalyzer {
   std::vector<std::uint8_t> s1_;
   std::vector<double> radius_;
   std::vector<std::int32_t> pre_coordination_;
+  PreImpactFlags pre_flags_;
   double impact_x_ = 0, impact_y_ = 0, dir_x_ = 1, dir_y_ = 0;
   double u_impact_ = 1, u_th_ = 0, rg_ = 0, impact_time_ = 0;
   std::size_t n_ = 0;

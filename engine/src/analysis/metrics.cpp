@@ -226,6 +226,31 @@ StructureReport analyze_structure(const StructureInput& in, const StructureOptio
 
 // ------------------------------------------------------------- propagation
 
+namespace {
+std::uint64_t pair_key(std::int32_t i, std::int32_t j) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
+         static_cast<std::uint32_t>(j);
+}
+}  // namespace
+
+PreImpactFlags::PreImpactFlags(std::span<const Contact> pre_impact) {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> v;
+  for (const Contact& c : pre_impact) {
+    if (c.flags & (kSliding | kRolling)) v.emplace_back(pair_key(c.i, c.j), c.flags);
+  }
+  std::sort(v.begin(), v.end());
+  for (const auto& [k, f] : v) {
+    keys_.push_back(k);
+    flags_.push_back(f);
+  }
+}
+
+std::uint32_t PreImpactFlags::new_flags(const Contact& c) const {
+  const auto it = std::lower_bound(keys_.begin(), keys_.end(), pair_key(c.i, c.j));
+  if (it == keys_.end() || *it != pair_key(c.i, c.j)) return c.flags;
+  return c.flags & ~flags_[static_cast<std::size_t>(it - keys_.begin())];
+}
+
 PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
                                          const PropagationOptions& options)
     : options_(options), units_(setup.units), dt_(setup.dt) {
@@ -273,6 +298,7 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
   for (std::size_t p = 0; p < n_; ++p) abs_trace[p] = std::abs(setup.pre_trace[p]);
   s1_.resize(n_);
   top_fraction(abs_trace, options_.s1_fraction, s1_, scratch_);
+  pre_flags_ = PreImpactFlags(setup.pre_contacts);
   pre_coordination_.assign(n_, 0);
   for (std::size_t p = 0; p < setup.pre_coordination.size(); ++p) {
     pre_coordination_[p] = setup.pre_coordination[p];
@@ -410,17 +436,18 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
       }
       ++coordination_[k.i];
       ++coordination_[k.j];
-      if (k.flags & (kSliding | kRolling)) {
+      const std::uint32_t flags = pre_flags_.new_flags(k) & (kSliding | kRolling);
+      if (flags) {
         FailureEvent ev;
         ev.i = k.i;
         ev.j = k.j;
         const double reach = radius_[k.i] - 0.5 * k.overlap;
         ev.x = frame.x[k.i] + reach * k.nx;
         ev.y = frame.y[k.i] + reach * k.ny;
-        ev.flags = k.flags & (kSliding | kRolling);
+        ev.flags = flags;
         ev.chain_pair = s1_[k.i] != s1_[k.j];
-        f.sliding += (k.flags & kSliding) ? 1 : 0;
-        f.rolling += (k.flags & kRolling) ? 1 : 0;
+        f.sliding += (flags & kSliding) ? 1 : 0;
+        f.rolling += (flags & kRolling) ? 1 : 0;
         f.failures_chain_pair += ev.chain_pair ? 1 : 0;
         f.failures.push_back(ev);
       }
