@@ -390,3 +390,26 @@ TEST(Propagation, AbsoluteThresholdAndErrors) {
 }
 
 }  // namespace
+
+// A contact resting at its cap before the impact is not a failure of the
+// response; a bit it gains later, or a new contact at its cap, is.
+TEST(PreImpactFlags, KeepsOnlyBitsNewSinceTheImpact) {
+  using rubble::Contact;
+  std::vector<Contact> pre(3);
+  pre[0].i = 0, pre[0].j = 1, pre[0].flags = rubble::kRolling;
+  pre[1].i = 0, pre[1].j = 2, pre[1].flags = 0;
+  pre[2].i = 3, pre[2].j = 4, pre[2].flags = rubble::kSliding | rubble::kRolling;
+  const rubble::PreImpactFlags f(pre);
+  Contact c;
+  c.i = 0, c.j = 1, c.flags = rubble::kRolling;
+  EXPECT_EQ(f.new_flags(c), 0u);  // still resting at the rolling cap
+  c.flags = rubble::kRolling | rubble::kSliding;
+  EXPECT_EQ(f.new_flags(c), static_cast<std::uint32_t>(rubble::kSliding));  // now slides too
+  c.i = 0, c.j = 2, c.flags = rubble::kSliding;
+  EXPECT_EQ(f.new_flags(c), static_cast<std::uint32_t>(rubble::kSliding));  // was below its cap
+  c.i = 5, c.j = 6, c.flags = rubble::kRolling;
+  EXPECT_EQ(f.new_flags(c), static_cast<std::uint32_t>(rubble::kRolling));  // a new contact
+  c.i = 3, c.j = 4, c.flags = rubble::kSliding | rubble::kRolling;
+  EXPECT_EQ(f.new_flags(c), 0u);
+  EXPECT_EQ(rubble::PreImpactFlags().new_flags(c), c.flags);  // no pre-impact state
+}
