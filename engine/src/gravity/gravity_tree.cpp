@@ -638,7 +638,8 @@ void GravityTree::Impl::build(std::uint32_t node, std::uint32_t begin, std::uint
 
 // Stage 4b: the traversal copies (hot, rec) of the nodes in the order a
 // serial depth-first build with contiguous children would number them
-// (dense ids, siblings adjacent, the root first), leaves in Morton order.
+// (dense ids, siblings adjacent, the root first); counts nodes and leaves
+// and finds the depth for stats().
 void GravityTree::Impl::compact() {
   struct Item {
     std::uint32_t old_id, new_id;
@@ -678,7 +679,9 @@ void GravityTree::Impl::compact() {
   }
 }
 
-// Stage 5a: the interaction lists of one group (a leaf). A cell is accepted
+// Stage 5a: the interaction lists of one group (the sorted particles
+// [begin, end)): node ids of accepted cells, and index ranges of the
+// particles of opened leaves, in walk order. A cell is accepted
 // when the distance d from its centre of mass to the group's box exceeds
 // both its opening distance (so the criterion holds for every particle of
 // the group) and its reach plus the group's largest radius (so no accepted
