@@ -11,10 +11,10 @@
 //      at the true modulus and dt until static;
 //   3. boulders (if any): released at rest one aggregate diameter above the
 //      surface, settled the same way;
-//   4. quench: velocities zeroed, stable_steps more steps without drag (the
-//      kinetic energy they regain is reported: it measures how far from
-//      equilibrium the packing is), velocities zeroed again: the aggregate is
-//      shipped at rest.
+//   4. quench: velocities zeroed, then half a rattler roll-off time without
+//      drag; if the kinetic energy crosses the threshold the packing is
+//      relaxed again (up to three rounds); velocities zeroed again: the
+//      aggregate is shipped at rest.
 // Speed-ups change only how fast the packing is reached; the final packing
 // is always relaxed with the true parameters.
 #include <algorithm>
@@ -24,6 +24,7 @@
 
 #include "rubble/aggregate.hpp"
 #include "rubble/error.hpp"
+#include "rubble/units.hpp"
 
 namespace rubble {
 
@@ -227,28 +228,51 @@ std::int64_t settle(World& w, const std::string& phase, double u0, const PhaseLi
   return steps;
 }
 
-// Final relaxation at the true modulus and dt. The drag, 300/t_ff, damps
-// the remaining vibrations in ~t_ff/600 while its terminal speed g/c stays
-// far above what gravity needs to close the small gaps the stiffening opened
-// (they close in ~sqrt(2 gap / g) ~ 0.01 t_ff), so the criterion must also
-// hold after at least 0.02 t_ff. (10/t_ff left N = 3000 at KE/|U0| ~ 1e-5 at
-// the time cap.) The slowest motion is a rattler perched on one neighbour
-// beyond what rolling resistance holds, rolling off under the surface
-// gravity g_s: it takes ~sqrt(d_max / g_s), which does not shrink with N
-// like t_ff does, so the cap is the larger of 0.1 t_ff and 3 such times.
+// Final relaxation at the true modulus and dt, in two parts.
+//  - Vibrations: drag 300/t_ff damps what the stiffening left in ~t_ff/600,
+//    while its terminal speed g/c stays far above what gravity needs to
+//    close the small gaps the stiffening opened (they close in
+//    ~sqrt(2 gap / g) ~ 0.01 t_ff): static, and at least 0.02 t_ff. (10/t_ff
+//    alone left N = 3000 at KE/|U0| ~ 1e-5 at the time cap.)
+//  - Rattlers: particles with 0-1 contacts still fall through their pores
+//    or roll off a perch; the KE and network criteria cannot see one such
+//    particle, and under the strong drag it creeps at g/c for far longer
+//    than any cap. Its time scale is t_r = sqrt(d_max / g_s) in the
+//    surface gravity g_s (it does not shrink with N as t_ff does): drag
+//    10/t_ff (terminal speed 30x higher) for at least t_r/2, so that they
+//    land; without it, a quenched packing regained KE = 1e-6 |U0| in ~80 s
+//    from free-falling rattlers alone. The network criterion is not applied
+//    here (a landing rattler changes the network by design); the drag-free
+//    check that follows decides whether they have landed. Both parts are
+//    capped at the larger of 0.1 t_ff and 3 t_r.
+// The step resolves collisions at the velocity unit v0 = sqrt(G M / l0)
+// (paper Sec. 2) instead of the infall speed: nothing moves faster once the
+// packing has formed (a rattler landing from a pore reaches ~v0), and the
+// Hertz time grows as v^(-1/5), so the step is (v_fall / v0)^(1/5) ~ 1.8x
+// longer for N = 3000; the per-contact stability check still guards it.
 void relax_true(World& w, const std::string& phase, const Material& mat, const FormationSpec& f,
                 double drag, double t_ff, double d_min, double v_fall, double u0,
                 const PhaseLimits& lim, const std::function<void(const FormationStatus&)>& progress,
-                FormationReport& report) {
+                FormationReport& report, bool vibrations = true) {
   w.set_material(mat);
-  w.set_dt(propose_dt(mat, 0.5 * d_min, v_fall, f.steps_per_collision));
-  Effects e = w.def().effects;
-  e.viscous_damping = 300 * drag;
-  w.set_effects(e);
+  const StateView s = w.state();
+  const double v0 = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant).v0;
+  w.set_dt(propose_dt(mat, 0.5 * d_min, std::min(v_fall, v0), f.steps_per_collision));
+  const double t_r = rattler_time(w);
   PhaseLimits relax = lim;
-  relax.min_time = 0.02 * t_ff;
-  relax.max_time = std::min(lim.max_time, std::max(0.1 * t_ff, 3 * rattler_time(w)));
-  report.steps += settle(w, phase, u0, relax, progress, report);
+  relax.max_time = std::min(lim.max_time, std::max(0.1 * t_ff, 3 * t_r));
+  Effects e = w.def().effects;
+  if (vibrations) {
+    e.viscous_damping = 300 * drag;
+    w.set_effects(e);
+    relax.min_time = 0.02 * t_ff;
+    report.steps += settle(w, phase, u0, relax, progress, report);
+  }
+  e.viscous_damping = 10 * drag;
+  w.set_effects(e);
+  relax.min_time = 0.5 * t_r;
+  relax.stable_steps = 1;
+  report.steps += settle(w, phase + " (rattlers)", u0, relax, progress, report);
 }
 
 // Runs the collapse at the soft modulus, the stiffening and the final
@@ -433,19 +457,46 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
     final_effects.viscous_damping = 0;
     w.set_effects(final_effects);
     quench(w);
-    w.step(f.stable_steps);
-    report.steps += f.stable_steps;
-    report.final_ke_ratio = kinetic(w) / u0;
-    std::snprintf(buf, sizeof buf, "quench %d: KE/|U0| %.2e -> 0, %d steps without drag -> %.2e",
-                  round, ke_before, f.stable_steps, report.final_ke_ratio);
+    // Long enough for a marginal group to show itself: half the rattler
+    // roll-off time (a group at the rolling cap, invisible to the
+    // criteria while it creeps under drag, collapses within ~one of
+    // them); the largest KE over the check decides, not the last.
+    const std::int64_t check = std::max<std::int64_t>(
+        f.stable_steps, static_cast<std::int64_t>(0.5 * rattler_time(w) / w.dt()));
+    double ke_max = 0;
+    std::int64_t done = 0;
+    while (done < check) {
+      const int chunk = static_cast<int>(std::min<std::int64_t>(500, check - done));
+      w.step(chunk);
+      done += chunk;
+      ke_max = std::max(ke_max, kinetic(w) / u0);
+      if (progress && done % 20000 < 500) {
+        FormationStatus st;
+        st.phase = "check without drag";
+        st.step = done;
+        st.time = static_cast<double>(done) * w.dt();
+        st.ke_ratio = kinetic(w) / u0;
+        st.contacts = static_cast<int>(w.contacts().size());
+        progress(st);
+      }
+      if (ke_max >= f.ke_threshold) break;
+    }
+    report.steps += done;
+    report.final_ke_ratio = ke_max;
+    std::snprintf(buf, sizeof buf,
+                  "quench %d: KE/|U0| %.2e -> 0, then without drag for %lld steps (%.4g s): "
+                  "max KE/|U0| %.2e",
+                  round, ke_before, static_cast<long long>(done),
+                  static_cast<double>(done) * w.dt(), ke_max);
     report.log.push_back(buf);
-    if (report.final_ke_ratio < f.ke_threshold) break;
+    if (ke_max < f.ke_threshold) break;
     if (round == 3) {
       report.reached_static = false;
       break;
     }
-    // Not static after all (a rattler set off by the quench): relax again.
-    relax_true(w, "relax again", mat, f, drag, t_ff, d_min, v_fall, u0, lim, progress, report);
+    // Not static after all (a marginal group set off): relax again.
+    relax_true(w, "relax again", mat, f, drag, t_ff, d_min, v_fall, u0, lim, progress, report,
+               false);
     ke_before = kinetic(w) / u0;
   }
   quench(w);
