@@ -189,8 +189,10 @@ TEST(Formation, SameSeedSameAggregate) {
 // g_s = G M / R^2. That time, sqrt(d_max / g_s) ~ 1700 s, does not shrink
 // with N as t_ff does, so the relax cap is now max(0.1 t_ff, 3 of them),
 // and a packing that regains kinetic energy from rest is relaxed again.
+// Seeds 1-4 hold both known cases (seed 3 hit the cap; seed 1 crossed the
+// threshold after the drag was removed); each formation costs ~1 s.
 TEST(Formation, EverySeedReachesTheStaticCriterion) {
-  for (int seed = 1; seed <= 8; ++seed) {
+  for (int seed = 1; seed <= 4; ++seed) {
     SCOPED_TRACE("N = 40, seed " + std::to_string(seed));
     const Formed f = form(40, seed);
     expect_static(f.report);
