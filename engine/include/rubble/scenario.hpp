@@ -35,7 +35,10 @@ struct FormationSpec {
   double ke_threshold = 1e-6;         // static: KE < this * |initial potential energy|
   int stable_steps = 2000;            // ... and the contact network unchanged this long
   double network_tolerance = 1e-3;  // "unchanged": <= this fraction of contacts open/close per step
-  double max_time = 0;              // (s) safety cap, 0 = 200 free-fall times
+  // Let rattlers land (drag 10/t_ff for >= t_r/2) and check t_r/2 without
+  // drag; false: check stable_steps without drag only (see README).
+  bool settle_rattlers = true;
+  double max_time = 0;  // (s) safety cap, 0 = 200 free-fall times
 };
 
 // What the impact hits, how and how hard (paper Sec. 3.1-3.3).

@@ -268,6 +268,7 @@ void relax_true(World& w, const std::string& phase, const Material& mat, const F
     relax.min_time = 0.02 * t_ff;
     report.steps += settle(w, phase, u0, relax, progress, report);
   }
+  if (!f.settle_rattlers) return;
   e.viscous_damping = 10 * drag;
   w.set_effects(e);
   relax.min_time = 0.5 * t_r;
@@ -461,8 +462,11 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
     // roll-off time (a group at the rolling cap, invisible to the
     // criteria while it creeps under drag, collapses within ~one of
     // them); the largest KE over the check decides, not the last.
-    const std::int64_t check = std::max<std::int64_t>(
-        f.stable_steps, static_cast<std::int64_t>(0.5 * rattler_time(w) / w.dt()));
+    const std::int64_t check =
+        f.settle_rattlers
+            ? std::max<std::int64_t>(f.stable_steps,
+                                     static_cast<std::int64_t>(0.5 * rattler_time(w) / w.dt()))
+            : f.stable_steps;
     double ke_max = 0;
     std::int64_t done = 0;
     while (done < check) {

@@ -329,6 +329,7 @@ Scenario parse_scenario(const std::string& text, const std::string& path) {
     f.stable_steps = s.integer("stable_steps", f.stable_steps, 1, 100000000);
     f.network_tolerance =
         s.number("network_tolerance", f.network_tolerance, 0.0, 0.1, "in [0, 0.1]");
+    f.settle_rattlers = s.boolean("settle_rattlers", f.settle_rattlers);
     f.max_time = s.number("max_time", f.max_time, 0, 1e15, ">= 0 (s)");
     s.finish();
   }
