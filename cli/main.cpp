@@ -1,11 +1,31 @@
 // main.cpp — the `rubble` command-line tool: subcommands over the public API.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "commands.hpp"
 #include "rubble/error.hpp"
 
+namespace {
+
+// OpenMP's default wait policy spins idle threads between parallel regions;
+// on a machine whose cores are shared (other jobs, a laptop) that made two
+// threads 5-45x slower than one here. The policy is read once, when the
+// runtime loads, before main(): so unless the user chose one, re-run this
+// same program with OMP_WAIT_POLICY=passive (results do not depend on it).
+void prefer_passive_openmp_waiting(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  if (setenv("OMP_WAIT_POLICY", "passive", 0) != 0) return;
+  execv("/proc/self/exe", argv);
+  // execv returns only on failure: carry on with the default policy.
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  prefer_passive_openmp_waiting(argv);
   CLI::App app{
       "rubble: 2D soft-sphere DEM of self-gravitating granular aggregates (rubble-pile\n"
       "asteroids): form aggregates, strike them, analyse force chains, render movies.",
