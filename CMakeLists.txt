@@ -53,8 +53,11 @@ if(RUBBLE_NATIVE)
   target_compile_options(rubble_options INTERFACE -march=native)
 endif()
 if(RUBBLE_SANITIZE)
+  # GCC 12 warns "may be used uninitialized" inside libstdc++'s <regex>
+  # under -fsanitize=address (instrumentation defeats its flow analysis; the
+  # GCC manual warns of false positives with sanitizers), fatal with -Werror.
   target_compile_options(rubble_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=undefined)
+    -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
   target_link_options(rubble_options INTERFACE -fsanitize=address,undefined)
 endif()
 
