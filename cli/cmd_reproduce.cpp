@@ -163,9 +163,13 @@ void write_report(const Options& opt, const std::vector<CaseResult>& cases, cons
   if (u1000) {
     const double e = eta_min_of(u1000);
     row("eta minimum, u_impact = 1000", "> 72%", num("%.0f%%", 100 * e), e > 0.72,
-        "at u = 1000 the response crosses the whole aggregate and scatters particles, which "
-        "destroys the pre-impact chains; in a 500-particle aggregate this happens much sooner "
-        "than in the paper's ~3000, so eta falls further.");
+        std::string("at u = 1000 the response crosses the whole aggregate and scatters "
+                    "particles, which destroys the pre-impact chains") +
+            (opt.quick ? "; in a 500-particle aggregate this happens much sooner than in the "
+                         "paper's ~3000, so eta falls further."
+                       : "; our packings are looser than the paper's (coordination below 3) "
+                         "and rest on static overlaps of ~1e-6 of a radius, so the wave opens "
+                         "contacts and breaks chains sooner, and eta falls further."));
   }
   {
     const CaseResult* list[] = {u1, ran(cases, "interior_b"), ran(cases, "interior_c"),
