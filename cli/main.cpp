@@ -10,14 +10,20 @@
 
 namespace {
 
-// OpenMP's default wait policy spins idle threads between parallel regions;
-// on a machine whose cores are shared (other jobs, a laptop) that made two
-// threads 5-45x slower than one here. The policy is read once, when the
-// runtime loads, before main(): so unless the user chose one, re-run this
-// same program with OMP_WAIT_POLICY=passive (results do not depend on it).
-void prefer_passive_openmp_waiting(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  if (setenv("OMP_WAIT_POLICY", "passive", 0) != 0) return;
+// OpenMP's default wait policy spins idle threads for a long time between
+// parallel regions; on a machine whose cores are shared (other jobs) that
+// made two threads 5-45x slower than one. Measured for N = 3000 with two
+// threads: a short spin (GOMP_SPINCOUNT = 10000) gave 0.73 ms per full step
+// on the idle machine (1.10 ms with one thread), passive waiting 1.13 ms;
+// with two busy jobs beside it 5.4 vs 3.8 ms (one thread: 2.2 ms). The
+// settings are read once, when the runtime loads, before main(): so unless
+// the user chose one, re-run this same program with the short spin (results
+// do not depend on it). On a shared machine, prefer --threads 1.
+void prefer_short_openmp_spinning(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) {
+    return;
+  }
+  if (setenv("GOMP_SPINCOUNT", "10000", 0) != 0) return;
   execv("/proc/self/exe", argv);
   // execv returns only on failure: carry on with the default policy.
 }
@@ -25,7 +31,7 @@ void prefer_passive_openmp_waiting(char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  prefer_passive_openmp_waiting(argv);
+  prefer_short_openmp_spinning(argv);
   CLI::App app{
       "rubble: 2D soft-sphere DEM of self-gravitating granular aggregates (rubble-pile\n"
       "asteroids): form aggregates, strike them, analyse force chains, render movies.",
