@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "record_render.hpp"
 #include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
@@ -401,10 +402,8 @@ void run_analyze(const Options& opt) {
     std::vector<std::int32_t> step, sliding, rolling, scattered;
     for (int k = 0; k < frames; ++k) {
       const RecordFrame fr = k == 0 ? first : rec.frame(k);
-      // Dynamic stress from the frame's contacts, as for the structure.
-      compute_quadrons(fr.x, fr.y, st.radius, fr.contacts, tq);
-      particle_stress(StressInput{st.radius, st.inertia, fr.omega, fr.torque, fr.contacts}, tq.area,
-                      scale, stress);
+      // Dynamic stress: the stored tensors, or from the frame's contacts.
+      record_frame_stress(rec, fr, scale, tq, stress);
       PropagationFrame pf;
       pf.step = fr.step;
       pf.time = fr.time;

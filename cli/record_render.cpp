@@ -16,6 +16,22 @@
 
 namespace rubble::cli {
 
+void record_frame_stress(const RecordReader& rec, const RecordFrame& f, double scale,
+                         QuadronTessellation& scratch, std::vector<double>& out) {
+  out.resize(4 * f.x.size());
+  if (!f.stress.empty()) {
+    for (std::size_t q = 0; q < out.size(); ++q) out[q] = f.stress[q] * scale;
+    return;
+  }
+  if (!rec.fields().contacts) {
+    throw Error(rec.path() +
+                ": the stress needs stress or contacts in the record (scenario [output] fields)");
+  }
+  const RecordStatic& st = rec.statics();
+  compute_quadrons(f.x, f.y, st.radius, f.contacts, scratch);
+  particle_stress({st.radius, st.inertia, f.omega, f.torque, f.contacts}, scratch.area, scale, out);
+}
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,29 +45,13 @@ bool needs(const std::vector<std::string>& layers, std::initializer_list<const c
   return false;
 }
 
-// The record's pre-impact Tr(sigma~0): frame 0's stress tensors, or computed
-// from frame 0's contacts when the record did not store stress.
+// The record's pre-impact Tr(sigma~0), from frame 0.
 std::vector<double> pre_impact_trace(const RecordReader& rec, const RecordFrame& f0) {
-  const RecordMeta& meta = rec.meta();
-  const double scale = 1.0 / meta.units.sigma0;
-  std::vector<double> stress = f0.stress;
-  if (stress.empty()) {
-    if (!rec.fields().contacts) {
-      throw Error(rec.path() +
-                  ": the stress layers need stress or contacts in the record "
-                  "(scenario [output] fields)");
-    }
-    const RecordStatic& st = rec.statics();
-    QuadronTessellation tess;
-    compute_quadrons(f0.x, f0.y, st.radius, f0.contacts, tess);
-    stress.assign(4 * f0.x.size(), 0.0);
-    particle_stress({st.radius, st.inertia, f0.omega, f0.torque, f0.contacts}, tess.area, 1.0,
-                    stress);
-  }
+  QuadronTessellation tess;
+  std::vector<double> stress;
+  record_frame_stress(rec, f0, 1.0 / rec.meta().units.sigma0, tess, stress);
   std::vector<double> trace(f0.x.size());
-  for (std::size_t k = 0; k < trace.size(); ++k) {
-    trace[k] = (stress[4 * k] + stress[4 * k + 3]) * scale;
-  }
+  for (std::size_t k = 0; k < trace.size(); ++k) trace[k] = stress[4 * k] + stress[4 * k + 3];
   return trace;
 }
 

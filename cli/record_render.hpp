@@ -6,7 +6,16 @@
 #include <string>
 #include <vector>
 
+#include "rubble/analysis.hpp"
+#include "rubble/record.hpp"
+
 namespace rubble::cli {
+
+// A frame's particle stress tensors (N x 4, sigma~) times `scale`: the ones
+// the record stored, or computed from the frame's contacts (quadrons and
+// eq. 3) when it did not. Throws rubble::Error if it has neither.
+void record_frame_stress(const RecordReader& rec, const RecordFrame& f, double scale,
+                         QuadronTessellation& scratch, std::vector<double>& out);
 
 struct RenderJob {
   std::string name = "frames";  // output stem

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "progress.hpp"
+#include "record_render.hpp"
 #include "reproduce.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
@@ -225,14 +226,7 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   QuadronTessellation tq;
   for (int k = 0; k < rec.frame_count(); ++k) {
     const RecordFrame f = k == 0 ? f0 : rec.frame(k);
-    stress.resize(4 * f.x.size());
-    if (!f.stress.empty()) {
-      for (std::size_t q = 0; q < stress.size(); ++q) stress[q] = f.stress[q] * scale;
-    } else {
-      compute_quadrons(f.x, f.y, st.radius, f.contacts, tq);
-      particle_stress(StressInput{st.radius, st.inertia, f.omega, f.torque, f.contacts}, tq.area,
-                      scale, stress);
-    }
+    record_frame_stress(rec, f, scale, tq, stress);
     PropagationFrame pf;
     pf.step = f.step;
     pf.time = f.time;
