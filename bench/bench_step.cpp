@@ -138,6 +138,19 @@ rubble::Effects full_effects() {
   return e;
 }
 
+// Per-step cost normalised by particles and by contacts (contacts summed
+// over the timed steps).
+void set_contact_counters(benchmark::State& state, double n, double contacts) {
+  const double iters = static_cast<double>(state.iterations());
+  state.counters["N"] = n;
+  state.counters["contacts"] = contacts / iters;
+  state.counters["ns_per_particle"] = benchmark::Counter(
+      n * 1e-9, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_contact"] =
+      benchmark::Counter(contacts / iters * 1e-9, benchmark::Counter::kIsIterationInvariantRate |
+                                                      benchmark::Counter::kInvert);
+}
+
 // Steps World copies of aggregate(N) (restarted every kRestart steps) and
 // reports per-particle and per-contact costs and the World's stage times.
 void run_world(benchmark::State& state, const rubble::Effects& effects) {
@@ -169,13 +182,7 @@ void run_world(benchmark::State& state, const rubble::Effects& effects) {
     ++since;
   }
   collect();
-  const double iters = static_cast<double>(state.iterations());
-  state.counters["N"] = n;
-  state.counters["contacts"] = contacts / iters;
-  state.counters["ns_per_particle"] =
-      Counter(n * 1e-9, Counter::kIsIterationInvariantRate | Counter::kInvert);
-  state.counters["ns_per_contact"] =
-      Counter(contacts / iters * 1e-9, Counter::kIsIterationInvariantRate | Counter::kInvert);
+  set_contact_counters(state, n, contacts);
   if (steps > 0) {
     state.counters["us_broadphase"] = 1e6 * t.broadphase / steps;
     state.counters["us_contacts"] = 1e6 * t.contacts / steps;
@@ -326,13 +333,7 @@ void BM_BareContactPipeline(benchmark::State& state) {
     contacts += static_cast<double>(bare->contacts());
     ++since;
   }
-  const double iters = static_cast<double>(state.iterations());
-  state.counters["N"] = n;
-  state.counters["contacts"] = contacts / iters;
-  state.counters["ns_per_particle"] =
-      Counter(n * 1e-9, Counter::kIsIterationInvariantRate | Counter::kInvert);
-  state.counters["ns_per_contact"] =
-      Counter(contacts / iters * 1e-9, Counter::kIsIterationInvariantRate | Counter::kInvert);
+  set_contact_counters(state, n, contacts);
 }
 BENCHMARK(BM_BareContactPipeline)
     ->Arg(500)

@@ -170,14 +170,7 @@ World make_world(const Options& o, int n, int threads, std::string& source) {
 void strike_surface(World& w, double speed) {
   if (speed <= 0 || w.size() == 0) return;
   const StateView s = w.state();
-  double cx = 0, cy = 0, m = 0;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    cx += s.mass[i] * s.x[i];
-    cy += s.mass[i] * s.y[i];
-    m += s.mass[i];
-  }
-  cx /= m;
-  cy /= m;
+  const auto [cx, cy] = centre_of_mass(s);
   int far = 0;
   double best = -1;
   for (std::size_t i = 0; i < s.size(); ++i) {

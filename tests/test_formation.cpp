@@ -118,15 +118,11 @@ void check_no_deep_overlaps_no_escaped_particles(const Formed& formed) {
   EXPECT_LT(worst, 1e-4);
   // Every particle is within 1.5 aggregate radii of the COM (the radius of
   // a disk of the particles' area at a filling of 0.7).
-  double m = 0, cx = 0, cy = 0, area = 0;
+  const auto [cx, cy] = centre_of_mass(s);
+  double area = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
-    m += s.mass[k];
-    cx += s.mass[k] * s.x[k];
-    cy += s.mass[k] * s.y[k];
     area += s.radius[k] * s.radius[k];  // / pi, cancels below
   }
-  cx /= m;
-  cy /= m;
   const double radius = std::sqrt(area / 0.7);
   for (std::size_t k = 0; k < s.size(); ++k) {
     EXPECT_LT(std::hypot(s.x[k] - cx, s.y[k] - cy), 1.5 * radius) << "particle " << k;

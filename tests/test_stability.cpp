@@ -214,14 +214,9 @@ TEST(Stability, EscapedParticleKeepsTreeGravityCorrect) {
   const World base = load_checkpoint(kShippedAggregate, 1);
   const StateView s0 = base.state();
   const auto n = s0.size();
-  double cx = 0, cy = 0, m_total = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    cx += s0.mass[k] * s0.x[k];
-    cy += s0.mass[k] * s0.y[k];
-    m_total += s0.mass[k];
-  }
-  cx /= m_total;
-  cy /= m_total;
+  const auto [cx, cy] = centre_of_mass(s0);
+  double m_total = 0;
+  for (std::size_t k = 0; k < n; ++k) m_total += s0.mass[k];
   std::size_t escaper = 0;
   for (std::size_t k = 0; k < n; ++k) {
     if (s0.x[k] - cx > s0.x[escaper] - cx) escaper = k;

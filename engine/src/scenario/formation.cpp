@@ -70,20 +70,26 @@ std::size_t network_changes(const std::vector<std::pair<int, int>>& a,
   return changes + (a.size() - ia) + (b.size() - ib);
 }
 
+// The packing's outer radius about its centre of mass c: the farthest
+// particle edge.
+double outer_radius(const StateView& s, Point2 c) {
+  double r = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    r = std::max(r, std::hypot(s.x[k] - c.x, s.y[k] - c.y) + s.radius[k]);
+  }
+  return r;
+}
+
 // sqrt(d_max / g_s), g_s = G M / R^2 at the packing's outer radius R: the
 // time a perched particle takes to roll off its support.
 double rattler_time(const World& w) {
   const StateView s = w.state();
-  const auto [cx, cy] = centre_of_mass(s);
   double m = 0, d_max = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
     m += s.mass[k];
     d_max = std::max(d_max, 2 * s.radius[k]);
   }
-  double r = 0;
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    r = std::max(r, std::hypot(s.x[k] - cx, s.y[k] - cy) + s.radius[k]);
-  }
+  const double r = outer_radius(s, centre_of_mass(s));
   const double g_s = w.def().gravitational_constant * m / (r * r);
   return std::sqrt(d_max / g_s);
 }
@@ -96,8 +102,18 @@ void quench(World& w) {
   }
 }
 
-double kinetic(const World& w) {
-  return w.kinetic_energy();
+// Reports a phase's progress (a no-op without a callback).
+void report_progress(const std::function<void(const FormationStatus&)>& progress,
+                     const std::string& phase, std::int64_t step, double time, double ke_ratio,
+                     const World& w) {
+  if (!progress) return;
+  FormationStatus st;
+  st.phase = phase;
+  st.step = step;
+  st.time = time;
+  st.ke_ratio = ke_ratio;
+  st.contacts = static_cast<int>(w.contacts().size());
+  progress(st);
 }
 
 // Places disks of the given diameters without overlap, uniformly in the
@@ -195,7 +211,7 @@ std::int64_t settle(World& w, const std::string& phase, double u0, const PhaseLi
     std::swap(net, now);
     // KE is cheap (O(N)); checking it every 10 steps is plenty.
     if (steps % 10 == 0 || stable >= lim.stable_steps) {
-      const double ratio = kinetic(w) / u0;
+      const double ratio = w.kinetic_energy() / u0;
       st.step = steps;
       st.time = w.time() - t_start;
       st.ke_ratio = ratio;
@@ -324,11 +340,11 @@ void collapse_and_stiffen(World& w, const std::string& prefix, const Material& s
     const int chunk = static_cast<int>(10 * f.steps_per_collision);
     const int max_chunks = 400;
     int chunks = 0;
-    double ke = kinetic(w) / u0, previous = ke;
+    double ke = w.kinetic_energy() / u0, previous = ke;
     do {
       previous = ke;
       w.step(chunk);
-      ke = kinetic(w) / u0;
+      ke = w.kinetic_energy() / u0;
       ++chunks;
     } while (!(ke < 10 * lim.ke_threshold && ke < previous) && chunks < max_chunks);
     report.steps += static_cast<std::int64_t>(chunks) * chunk;
@@ -337,15 +353,7 @@ void collapse_and_stiffen(World& w, const std::string& prefix, const Material& s
                   prefix.c_str(), ++stage, factor, chunks * chunk, ke,
                   chunks == max_chunks ? " (stage cap reached)" : "");
     report.log.push_back(buf);
-    if (progress) {
-      FormationStatus st;
-      st.phase = prefix + "stiffen";
-      st.step = report.steps;
-      st.time = w.time();
-      st.ke_ratio = ke;
-      st.contacts = static_cast<int>(w.contacts().size());
-      progress(st);
-    }
+    report_progress(progress, prefix + "stiffen", report.steps, w.time(), ke, w);
   }
   relax_true(w, prefix + (f.soft_modulus_factor < 1 ? "relax" : "collapse"), mat, f, drag, t_ff,
              d_min, v_fall, u0, lim, progress, report);
@@ -428,10 +436,7 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
     // spread over the upper half at fixed polar angles.
     const StateView s = w.state();
     const auto [cx, cy] = centre_of_mass(s);
-    double rmax = 0;
-    for (std::size_t k = 0; k < s.size(); ++k) {
-      rmax = std::max(rmax, std::hypot(s.x[k] - cx, s.y[k] - cy) + s.radius[k]);
-    }
+    const double rmax = outer_radius(s, {cx, cy});
     const std::size_t nb = sc.particles.boulders.size();
     for (std::size_t b = 0; b < nb; ++b) {
       const double ang =
@@ -452,7 +457,7 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
   // the aggregate does not creep over much longer runs). The aggregate is
   // then shipped at rest, so an impact starts from a quiet packing: the
   // residual speeds (~u_th otherwise) would count as "moving" in D(tau).
-  double ke_before = kinetic(w) / u0;
+  double ke_before = w.kinetic_energy() / u0;
   for (int round = 1;; ++round) {
     Effects final_effects = sc.effects;
     final_effects.viscous_damping = 0;
@@ -473,15 +478,10 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
       const int chunk = static_cast<int>(std::min<std::int64_t>(500, check - done));
       w.step(chunk);
       done += chunk;
-      ke_max = std::max(ke_max, kinetic(w) / u0);
-      if (progress && done % 20000 < 500) {
-        FormationStatus st;
-        st.phase = "check without drag";
-        st.step = done;
-        st.time = static_cast<double>(done) * w.dt();
-        st.ke_ratio = kinetic(w) / u0;
-        st.contacts = static_cast<int>(w.contacts().size());
-        progress(st);
+      ke_max = std::max(ke_max, w.kinetic_energy() / u0);
+      if (done % 20000 < 500) {
+        report_progress(progress, "check without drag", done, static_cast<double>(done) * w.dt(),
+                        w.kinetic_energy() / u0, w);
       }
       if (ke_max >= f.ke_threshold) break;
     }
@@ -501,7 +501,7 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
     // Not static after all (a marginal group set off): relax again.
     relax_true(w, "relax again", mat, f, drag, t_ff, d_min, v_fall, u0, lim, progress, report,
                false);
-    ke_before = kinetic(w) / u0;
+    ke_before = w.kinetic_energy() / u0;
   }
   quench(w);
   report.log.push_back(report.reached_static ? "shipped at rest: static"
