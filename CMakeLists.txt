@@ -42,10 +42,15 @@ endif()
 # -ffp-contract=off: no FMA contraction, so results do not depend on how the
 # compiler fuses multiply-adds; together with fixed summation orders this keeps
 # states bitwise identical for any thread count.
+# -fno-trapping-math: we never read floating-point exception flags, so the
+# compiler may evaluate both sides of a select (a division or sqrt on a lane
+# that is then discarded); without it GCC 12 keeps the contact law's
+# Coulomb and rolling caps as branches and leaves that loop scalar on AVX2
+# (3x slower). It changes no value: no reassociation, no contraction.
 add_library(rubble_options INTERFACE)
 target_compile_options(rubble_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
-  -ffp-contract=off -fno-math-errno)
+  -ffp-contract=off -fno-math-errno -fno-trapping-math)
 if(RUBBLE_WERROR)
   target_compile_options(rubble_options INTERFACE -Werror)
 endif()

@@ -8,6 +8,7 @@
 // only on the inputs, never on the thread that computes it.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 
@@ -22,14 +23,16 @@ inline double combine_lanes(const double (&v)[kLanes]) {
 }
 
 // The pair law's denominator for the separation (dx, dy): r^3 outside
-// contact (r >= s = ri + rj), s^3 inside. Both branches are computed and one
-// is selected, so loops over it have no control flow and vectorise.
+// contact (r >= s = ri + rj), s^3 inside, written as q^3 with q^2 =
+// max(r^2, s^2) so that there is no branch to if-convert: with the two
+// branches written out (r2 * sqrt(r2) or s2 * s), GCC 12 sinks the sqrt into
+// one of them and leaves the loops scalar on AVX2 (AVX-512 masks hid this).
+// The value is bitwise the same: in binary floating point with rounding to
+// nearest, sqrt(fl(s * s)) == s exactly.
 inline double pair_cube(double dx, double dy, double s) {
   const double r2 = dx * dx + dy * dy;
-  const double s2 = s * s;
-  const double outside = r2 * std::sqrt(r2);
-  const double inside = s2 * s;
-  return r2 >= s2 ? outside : inside;
+  const double q2 = std::max(r2, s * s);
+  return q2 * std::sqrt(q2);
 }
 
 // Acceleration / G of a target at (xi, yi) with radius ri from the sources
