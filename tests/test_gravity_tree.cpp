@@ -197,13 +197,18 @@ TEST(GravityTree, AllParticlesAtOnePoint) {
 }
 
 TEST(GravityTree, TouchingPairIsExact) {
-  // Near pairs use the exact law: two touching spheres, G m / s^2.
+  // Near pairs use the exact law, G m / s^2 for two touching spheres, in
+  // single precision (gravity_tree.cpp, the near field): a 24-bit
+  // significand and ~6 roundings (offset, square, sum, sqrt, cube,
+  // division) bound the relative error by ~6 * 2^-24 = 3.6e-7; 1e-6 allows
+  // for the mass and radius rounded to float.
   std::vector<double> x{0, 7.5}, y{0, 0}, m{1e9, 2e9}, r{5, 2.5};
   std::vector<double> ax(2), ay(2);
   rubble::GravityTree tree;
   tree.accelerations({x, y, m, r, kG}, 0.5, ax, ay, 1);
-  EXPECT_NEAR(ax[0], kG * 2e9 / (7.5 * 7.5), 1e-14 * kG * 2e9 / (7.5 * 7.5));
-  EXPECT_NEAR(ax[1], -kG * 1e9 / (7.5 * 7.5), 1e-14 * kG * 1e9 / (7.5 * 7.5));
+  EXPECT_NEAR(ax[0], kG * 2e9 / (7.5 * 7.5), 1e-6 * kG * 2e9 / (7.5 * 7.5));
+  EXPECT_NEAR(ax[1], -kG * 1e9 / (7.5 * 7.5), 1e-6 * kG * 1e9 / (7.5 * 7.5));
+  EXPECT_NE(ax[0], 0.0);
 }
 
 TEST(GravityTree, SmallInputs) {

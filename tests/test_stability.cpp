@@ -239,11 +239,16 @@ TEST(Stability, EscapedParticleKeepsTreeGravityCorrect) {
       rel.push_back(std::hypot(ax_t[k] - ax_d[k], ay_t[k] - ay_d[k]) /
                     std::hypot(ax_d[k], ay_d[k]));
     }
-    // The escaped particle: the whole aggregate is one well-separated cell;
-    // the order-4 expansion's truncation error is ~ (R/d)^5 (measured 3e-7
-    // at 10 R), plus rounding.
+    // The escaped particle: where the whole aggregate is one well-separated
+    // cell, the order-4 expansion's truncation error is ~ (R/d)^5, plus
+    // rounding. On the shipped aggregate the escaper's group (16 particles
+    // consecutive in Morton order) also holds aggregate particles, so the
+    // group box spans the aggregate and every term is near field: the exact
+    // law in single precision, ~1e-7 relative per term, summed in float
+    // over blocks of 32 (measured 4e-9 .. 5e-8 at the four distances). 2e-7
+    // bounds that; a broken cell or a lost block would be >= 1e-3.
     const double ratio = 1 / factor;
-    EXPECT_LT(rel[escaper], std::pow(ratio, 5) + 1e-13);
+    EXPECT_LT(rel[escaper], std::pow(ratio, 5) + 2e-7);
     // The aggregate: the tree's stated accuracy at theta = 0.5 (median
     // 1.8e-5, 99th percentile 2.6e-4 on a 3000-particle disk), kept by the
     // deeper tree the escaper forces: median below 1e-4, 99th percentile

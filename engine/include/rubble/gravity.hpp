@@ -58,7 +58,9 @@ struct GravityTreeStats {
 // centres, delta = offset of its centre of mass from the box centre; Barnes
 // 1994) and no sphere of the cell can touch a sphere of the group. All other
 // interactions, including every overlapping pair, use the exact pair law
-// above.
+// above, evaluated in single precision on offsets taken in double from the
+// group's first particle (relative error ~1e-7 per pair, far below the
+// multipole error; distances and radii must lie in [1e-12, 1e12]).
 class GravityTree {
  public:
   GravityTree();

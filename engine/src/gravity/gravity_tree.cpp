@@ -184,12 +184,14 @@ constexpr std::uint32_t kGroup = 2 * kChunk;
 
 // Per-thread interaction lists of one group.
 struct Scratch {
-  std::vector<std::uint32_t> cells;             // accepted cells (node ids), walk order
-  std::vector<std::uint32_t> ranges;            // opened leaves: [begin, end) pairs, merged
+  std::vector<std::uint32_t> cells;   // accepted cells (node ids), walk order
+  std::vector<std::uint32_t> ranges;  // opened leaves: [begin, end) pairs, merged
+  std::vector<float> nx, ny, nm, nr;  // their particles, single precision (see near_field)
   std::int64_t cell_terms = 0, pair_terms = 0;  // interactions evaluated
   void resize(std::size_t particles, std::size_t nodes) {
     cells.resize(nodes);
     ranges.resize(2 * particles);
+    for (auto* v : {&nx, &ny, &nm, &nr}) v->resize(particles);
   }
 };
 
@@ -292,55 +294,81 @@ void accumulate_cells(const double* tx, const double* ty, const double* rec,
   }
 }
 
-// Acceleration / G of the particles in the ranges at kChunk targets
-// (positions tx, ty, radii tr), exact pair law, added in list order, one sum
-// per target. A source at a target's own position (the target itself)
-// contributes exactly zero, as in accumulate_pairs. Sources go in pairs that
-// share one division, m_1/c_1 = m_1 c_2 / (c_1 c_2) (c = pair_cube): the
-// square root and the division are the bottleneck of this loop, and this
-// is 20% faster for ~1 ulp of extra rounding. c_1 c_2 is a sixth power of
-// a distance (or of a sum of radii), so this needs distances between 1e-50
-// and 1e50 (in any unit) to stay clear of underflow and overflow.
-void accumulate_ranges(const double* tx, const double* ty, const double* tr, const double* x,
-                       const double* y, const double* m, const double* r,
-                       const std::uint32_t* ranges, std::size_t n_ranges, double (&ax)[kChunk],
-                       double (&ay)[kChunk]) {
-  double sx[kChunk], sy[kChunk];
-  for (std::size_t k = 0; k < kChunk; ++k) sx[k] = sy[k] = 0;
+// The near field: the particles of a group's opened leaves, in single
+// precision. The exact pair law costs a square root and a division per pair
+// and term, and those are twice as fast per lane in float as in double (8
+// lanes per AVX2 register instead of 4): this loop was 44% of a call. The
+// precision is more than the tree's: positions are taken relative to the
+// group's first particle in double and then rounded, so a pair's offset
+// carries a relative error ~1e-7 whatever the aggregate's size, and the sums
+// (~360 terms at theta = 0.5) stay near 1e-6 of the near field, against a
+// tree error of ~2e-5 (median) relative to direct summation (measured in
+// tests/test_gravity_tree.cpp). c = q^3 must stay inside float's range:
+// distances and radii between 1e-12 and 1e12 (in any unit).
+//
+// near_sources() writes the ranges' particles (offsets from (ox, oy), mass,
+// radius) into the scratch once per group; accumulate_near() then sums them
+// at kChunk targets in list order, one sum per target.
+std::size_t near_sources(const double* x, const double* y, const float* m, const float* r,
+                         const std::uint32_t* ranges, std::size_t n_ranges, double ox, double oy,
+                         Scratch& s) {
+  std::size_t c = 0;
   for (std::size_t q = 0; q < n_ranges; ++q) {
-    std::uint32_t j = ranges[2 * q];
-    const std::uint32_t e = ranges[2 * q + 1];
-    for (; j + 1 < e; j += 2) {
-      const double xj = x[j], yj = y[j], mj = m[j], rj = r[j];
-      const double xl = x[j + 1], yl = y[j + 1], ml = m[j + 1], rl = r[j + 1];
+    const std::uint32_t b = ranges[2 * q], e = ranges[2 * q + 1];
+#pragma omp simd
+    for (std::uint32_t j = b; j < e; ++j) {
+      const std::size_t k = c + (j - b);
+      s.nx[k] = static_cast<float>(x[j] - ox);
+      s.ny[k] = static_cast<float>(y[j] - oy);
+      s.nm[k] = m[j];
+      s.nr[k] = r[j];
+    }
+    c += e - b;
+  }
+  return c;
+}
+
+// pair_cube in single precision (same formula).
+inline float pair_cube_f(float dx, float dy, float s) {
+  const float r2 = dx * dx + dy * dy;
+  const float q2 = std::max(r2, s * s);
+  return q2 * std::sqrt(q2);
+}
+
+// Targets at offsets (tx, ty) from the same origin, radii tr. A source at a
+// target's own position (the target itself) contributes exactly zero. The
+// sums are float over blocks of kNearBlock sources and double across blocks:
+// a float sum of n same-sign terms can lose ~n ulps (a particle far from
+// the aggregate, whose group holds aggregate particles, sums all N of them),
+// a block at most kNearBlock.
+constexpr std::size_t kNearBlock = 32;
+void accumulate_near(const float* tx, const float* ty, const float* tr, const Scratch& s,
+                     std::size_t n, double (&ax)[kChunk], double (&ay)[kChunk]) {
+  double dx_sum[kChunk], dy_sum[kChunk];
+  for (std::size_t k = 0; k < kChunk; ++k) dx_sum[k] = dy_sum[k] = 0;
+  const float *x = s.nx.data(), *y = s.ny.data(), *m = s.nm.data(), *r = s.nr.data();
+  for (std::size_t j0 = 0; j0 < n; j0 += kNearBlock) {
+    const std::size_t j1 = std::min(n, j0 + kNearBlock);
+    float sx[kChunk], sy[kChunk];
+    for (std::size_t k = 0; k < kChunk; ++k) sx[k] = sy[k] = 0;
+    for (std::size_t j = j0; j < j1; ++j) {
+      const float xj = x[j], yj = y[j], mj = m[j], rj = r[j];
 #pragma omp simd
       for (std::size_t k = 0; k < kChunk; ++k) {
-        const double dx = xj - tx[k], dy = yj - ty[k];
-        const double ex = xl - tx[k], ey = yl - ty[k];
-        const double c1 = gravity_detail::pair_cube(dx, dy, tr[k] + rj);
-        const double c2 = gravity_detail::pair_cube(ex, ey, tr[k] + rl);
-        const double inv = 1.0 / (c1 * c2);
-        const double f = mj * c2 * inv, h = ml * c1 * inv;
+        const float dx = xj - tx[k], dy = yj - ty[k];
+        const float f = mj / pair_cube_f(dx, dy, tr[k] + rj);
         sx[k] += f * dx;
         sy[k] += f * dy;
-        sx[k] += h * ex;
-        sy[k] += h * ey;
       }
     }
-    for (; j < e; ++j) {
-      const double xj = x[j], yj = y[j], mj = m[j], rj = r[j];
-#pragma omp simd
-      for (std::size_t k = 0; k < kChunk; ++k) {
-        const double dx = xj - tx[k], dy = yj - ty[k];
-        const double f = mj / gravity_detail::pair_cube(dx, dy, tr[k] + rj);
-        sx[k] += f * dx;
-        sy[k] += f * dy;
-      }
+    for (std::size_t k = 0; k < kChunk; ++k) {
+      dx_sum[k] += sx[k];
+      dy_sum[k] += sy[k];
     }
   }
   for (std::size_t k = 0; k < kChunk; ++k) {
-    ax[k] = sx[k];
-    ay[k] = sy[k];
+    ax[k] = dx_sum[k];
+    ay[k] = dy_sum[k];
   }
 }
 
@@ -359,6 +387,7 @@ struct GravityTree::Impl {
   // Particles in sorted order (capacity + kChunk: a group's last chunk of
   // targets may read past the end; those lanes are never stored).
   std::vector<double> sx, sy, sm, sr;
+  std::vector<float> smf, srf;  // mass and radius rounded to float (the near field)
   // Nodes as built (2 capacity, ids with gaps: see build()).
   std::vector<Node> nodes;
   // Their traversal copies, dense ids (2 capacity).
@@ -377,6 +406,7 @@ struct GravityTree::Impl {
     for (auto* v : {&order, &order_tmp}) v->resize(n);
     counts.resize(kRadixSize);
     for (auto* v : {&sx, &sy, &sm, &sr}) v->assign(n + kChunk, 0.0);
+    for (auto* v : {&smf, &srf}) v->assign(n + kChunk, 0.0f);
     nodes.resize(2 * n);
     hot.resize(2 * n);
     rec.resize(2 * n * kRecord);
@@ -455,6 +485,8 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
     sy[k] = in.y[i];
     sm[k] = in.mass[i];
     sr[k] = in.radius[i];
+    smf[k] = static_cast<float>(in.mass[i]);
+    srf[k] = static_cast<float>(in.radius[i]);
   }
 }
 
@@ -751,11 +783,18 @@ void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<doubl
       const std::uint32_t end = std::min(particles, begin + kGroup);
       std::size_t n_ranges = 0, n_cells = 0, n_particles = 0;
       walk(begin, end, s, n_ranges, n_cells, n_particles);
+      const double ox = sx[begin], oy = sy[begin];
+      const std::size_t n_near = near_sources(sx.data(), sy.data(), smf.data(), srf.data(),
+                                              s.ranges.data(), n_ranges, ox, oy, s);
       for (std::uint32_t k0 = begin; k0 < end; k0 += kChunk) {
         double cx[kChunk], cy[kChunk], px[kChunk], py[kChunk];
         accumulate_cells<Order>(&sx[k0], &sy[k0], rec.data(), s.cells.data(), n_cells, cx, cy);
-        accumulate_ranges(&sx[k0], &sy[k0], &sr[k0], sx.data(), sy.data(), sm.data(), sr.data(),
-                          s.ranges.data(), n_ranges, px, py);
+        float tx[kChunk], ty[kChunk];
+        for (std::size_t k = 0; k < kChunk; ++k) {
+          tx[k] = static_cast<float>(sx[k0 + k] - ox);
+          ty[k] = static_cast<float>(sy[k0 + k] - oy);
+        }
+        accumulate_near(tx, ty, &srf[k0], s, n_near, px, py);
         const std::uint32_t members = std::min<std::uint32_t>(kChunk, end - k0);
         for (std::uint32_t k = 0; k < members; ++k) {
           const std::uint32_t i = order[k0 + k];
