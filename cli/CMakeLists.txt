@@ -18,7 +18,8 @@ target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options 
 target_link_libraries(rubble PRIVATE HDF5::HDF5)
 # bench_gravity.cpp: the test aggregates (engine/src/gravity) and the -ffast-math yardstick.
 target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
-# bench_step.cpp: `rubble bench step` (stage costs and per-step latency).
-target_sources(rubble PRIVATE bench_step.cpp)
+# bench_step.cpp: `rubble bench step` (stage costs and per-step latency);
+# bench_lammps.cpp: the same packing as LAMMPS inputs (bench/lammps/compare).
+target_sources(rubble PRIVATE bench_step.cpp bench_lammps.cpp)
 # cmd_reproduce.cpp: `rubble reproduce` (runs, figures, 1D chains, REPORT.md).
 target_sources(rubble PRIVATE reproduce_cases.cpp reproduce_chain1d.cpp reproduce_figures.cpp)

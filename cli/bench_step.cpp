@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "bench_commands.hpp"
+#include "bench_lammps.hpp"
 #include "gravity/test_aggregate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
@@ -56,9 +57,11 @@ struct Options {
   int warmup = 200;
   int analysis_calls = 20;
   int gravity_every = 1;
-  double strike = 0.05;  // m/s, u_impact ~ 10 on the shipped aggregates
+  bool no_gravity = false;  // contacts only: what LAMMPS's granular step does
+  double strike = 0.05;     // m/s, u_impact ~ 10 on the shipped aggregates
   std::string source = "auto";
   std::string aggregate;
+  std::string lammps_dir;  // --export-lammps: write the first packing's LAMMPS inputs here
   bool json = false;
 };
 
@@ -199,7 +202,7 @@ double at_quantile(const std::vector<double>& sorted, double q) {
   return sorted[std::min(k, sorted.size() - 1)];
 }
 
-Row run_one(const Options& o, int n, int threads) {
+Row run_one(const Options& o, int n, int threads, bool export_lammps) {
   Row r;
   r.threads = threads;
   World w = make_world(o, n, threads, r.source);
@@ -207,7 +210,7 @@ Row run_one(const Options& o, int n, int threads) {
   // 0.5 evaluated every step (an aggregate file keeps the effects it was
   // formed with, e.g. gravity every 5 steps).
   Effects e = w.def().effects;
-  e.gravity = GravityMode::self;
+  e.gravity = o.no_gravity ? GravityMode::none : GravityMode::self;
   e.gravity_method = GravityMethod::tree;
   e.tree_theta = 0.5;
   e.gravity_every = o.gravity_every;
@@ -216,6 +219,7 @@ Row run_one(const Options& o, int n, int threads) {
   r.n = w.size();
   r.dt = w.dt();
   strike_surface(w, o.strike);
+  if (export_lammps) write_lammps_inputs(w, o.lammps_dir, o.warmup, o.steps);
   w.step(o.warmup);
   w.reset_counters();
 
@@ -303,7 +307,8 @@ void run(const Options& o) {
     std::uint64_t first_hash = 0;
     for (std::size_t t = 0; t < o.threads.size(); ++t) {
       if (o.threads[t] < 1) throw Error("bench step: --threads must be >= 1");
-      const Row r = run_one(o, n, o.threads[t]);
+      const bool first = n == o.n.front() && t == 0;
+      const Row r = run_one(o, n, o.threads[t], first && !o.lammps_dir.empty());
       if (o.json) {
         print_json(r, o);
       } else {
@@ -336,6 +341,8 @@ void add_bench_step(CLI::App& bench) {
   cmd->add_option("--gravity-every", opts->gravity_every, "Refresh tree gravity every k steps")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-gravity", opts->no_gravity,
+                "Contacts only (the step LAMMPS's in.contacts times; see --export-lammps)");
   cmd->add_option("--warmup", opts->warmup, "Untimed steps before timing")->capture_default_str();
   cmd->add_option("--strike", opts->strike, "Speed (m/s) given to a surface particle, 0 = none")
       ->capture_default_str();
@@ -345,6 +352,9 @@ void add_bench_step(CLI::App& bench) {
   cmd->add_option("--aggregate", opts->aggregate,
                   "Checkpoint or record to load (overrides --n; default: the shipped one)");
   cmd->add_flag("--json", opts->json, "One JSON object per configuration and line");
+  cmd->add_option("--export-lammps", opts->lammps_dir,
+                  "Also write the struck packing as LAMMPS inputs into this folder "
+                  "(bench/lammps/compare)");
   cmd->callback([opts] { run(*opts); });
 }
 
