@@ -126,13 +126,18 @@ double compute_block(const ContactParams& cp, double dt_h, int m, Block& b) {
 struct PackedSource {
   const KernelBody* bodies;
   const KernelBody& operator()(int k) const { return bodies[k]; }
+  void prefetch(int k) const { __builtin_prefetch(bodies + k); }
 };
 struct ArraySource {
   const KernelParticles& p;
   KernelBody operator()(int k) const {
     return {p.x[k], p.y[k], p.vx[k], p.vy[k], p.omega[k], p.radius[k], p.mass[k]};
   }
+  void prefetch(int) const {}
 };
+// Pairs ahead whose second body is prefetched (a miss to L3 costs ~50
+// cycles, a pair's gather ~15).
+constexpr std::size_t kPrefetch = 8;
 
 template <bool kWithFriction, bool kWithRolling, bool kWithFailures, class Source>
 void contact_pass(const ContactParams& cp, const Source& body,
@@ -158,6 +163,9 @@ void contact_pass(const ContactParams& cp, const Source& body,
     // written to slot m, which advances only if it touches).
     int m = 0;
     for (std::size_t q = first; q < last; ++q) {
+      // The second members of the pairs are scattered over the particles:
+      // fetch the one a few pairs ahead while this one is computed.
+      if (q + kPrefetch < n_pairs) body.prefetch(pairs[q + kPrefetch].j);
       const int i = pairs[q].i, j = pairs[q].j;
       const auto& bi = body(i);
       const auto& bj = body(j);

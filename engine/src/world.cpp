@@ -244,22 +244,51 @@ void World::Impl::resize_thread_buffers() {
 void World::Impl::kick_drift(double h, double dt) {
   // Velocity half-kick with the last forces, drift, and the broadphase's
   // escape test at the new position, in one pass over each particle.
-  const int bp_n = broadphase.size();
+  // Blocks of kBlock particles: the update (restrict pointers, no calls, so
+  // the compiler keeps the array bases in registers), then the escape test
+  // of the same block while it is in L1 (its push_back is a call).
+  constexpr std::size_t kBlock = 256;
+  const auto bp_n = static_cast<std::size_t>(broadphase.size());
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
   const int ranges =
       for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
         auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
         esc.clear();
-        for (std::size_t s = b; s < e; ++s) {
-          vx[s] += h * fx[s] * inv_mass[s];
-          vy[s] += h * fy[s] * inv_mass[s];
-          omega[s] += h * torque[s] * inv_inertia[s];
-          x[s] += dt * vx[s];
-          y[s] += dt * vy[s];
-          angle[s] += dt * omega[s];
-          bodies[s] = {x[s], y[s], vx[s], vy[s], omega[s], radius[s], mass[s]};
-          const int p = static_cast<int>(s);
-          if (p < bp_n && broadphase.escaped(p, x[s], y[s], radius[s])) esc.push_back(p);
+        double* __restrict px = x.data();
+        double* __restrict py = y.data();
+        double* __restrict pvx = vx.data();
+        double* __restrict pvy = vy.data();
+        double* __restrict pw = omega.data();
+        double* __restrict pa = angle.data();
+        KernelBody* __restrict pb = bodies.data();
+        const double* __restrict pfx = fx.data();
+        const double* __restrict pfy = fy.data();
+        const double* __restrict pt = torque.data();
+        const double* __restrict im = inv_mass.data();
+        const double* __restrict ii = inv_inertia.data();
+        const double* __restrict pr = radius.data();
+        const double* __restrict pm = mass.data();
+        for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
+          const std::size_t e0 = std::min(e, b0 + kBlock);
+          for (std::size_t s = b0; s < e0; ++s) {
+            const double v_x = pvx[s] + h * pfx[s] * im[s];
+            const double v_y = pvy[s] + h * pfy[s] * im[s];
+            const double w = pw[s] + h * pt[s] * ii[s];
+            const double x_new = px[s] + dt * v_x, y_new = py[s] + dt * v_y;
+            pvx[s] = v_x;
+            pvy[s] = v_y;
+            pw[s] = w;
+            px[s] = x_new;
+            py[s] = y_new;
+            pa[s] += dt * w;
+            pb[s] = {x_new, y_new, v_x, v_y, w, pr[s], pm[s]};
+          }
+          for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
+            const int p = static_cast<int>(s);
+            if (broadphase.escaped(p, px[s], py[s], pr[s])) [[unlikely]] {
+              esc.push_back(p);
+            }
+          }
         }
       });
   // Ranges are ascending and concatenated in thread order: ascending ids.
@@ -454,6 +483,20 @@ void World::Impl::finish_forces(bool closing_kick) {
   const std::int32_t* by_j = broadphase.pairs_by_j();
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
   for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int) {
+    // Restrict pointers: the stores below cannot move the arrays, so their
+    // bases stay in registers.
+    double* __restrict pfx = fx.data();
+    double* __restrict pfy = fy.data();
+    double* __restrict pt = torque.data();
+    double* __restrict pvx = vx.data();
+    double* __restrict pvy = vy.data();
+    double* __restrict pw = omega.data();
+    const double* __restrict pm = mass.data();
+    const double* __restrict pi = inertia.data();
+    const double* __restrict im = inv_mass.data();
+    const double* __restrict ii = inv_inertia.data();
+    const double* __restrict pgx = gax.data();
+    const double* __restrict pgy = gay.data();
     for (std::size_t s = b; s < e; ++s) {
       double f_x = 0, f_y = 0, t = 0;
       if (with_contacts) {
@@ -471,24 +514,24 @@ void World::Impl::finish_forces(bool closing_kick) {
         }
       }
       if (gravity == GravityMode::self) {
-        f_x += mass[s] * gax[s];
-        f_y += mass[s] * gay[s];
+        f_x += pm[s] * pgx[s];
+        f_y += pm[s] * pgy[s];
       } else if (gravity == GravityMode::uniform) {
-        f_x += mass[s] * ug_x;
-        f_y += mass[s] * ug_y;
+        f_x += pm[s] * ug_x;
+        f_y += pm[s] * ug_y;
       }
       if (drag > 0) {
-        f_x -= drag * mass[s] * vx[s];
-        f_y -= drag * mass[s] * vy[s];
-        t -= drag * inertia[s] * omega[s];
+        f_x -= drag * pm[s] * pvx[s];
+        f_y -= drag * pm[s] * pvy[s];
+        t -= drag * pi[s] * pw[s];
       }
-      fx[s] = f_x;
-      fy[s] = f_y;
-      torque[s] = t;
+      pfx[s] = f_x;
+      pfy[s] = f_y;
+      pt[s] = t;
       if (closing_kick) {
-        vx[s] += h * f_x * inv_mass[s];
-        vy[s] += h * f_y * inv_mass[s];
-        omega[s] += h * t * inv_inertia[s];
+        pvx[s] += h * f_x * im[s];
+        pvy[s] += h * f_y * im[s];
+        pw[s] += h * t * ii[s];
       }
     }
   });
