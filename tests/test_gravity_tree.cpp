@@ -185,6 +185,40 @@ TEST(GravityTree, CoincidentAndClusteredParticlesStayFinite) {
   EXPECT_LE(tree.stats().depth, 21);
 }
 
+TEST(GravityTree, FarOutlierKeepsTheSinglePrecisionFarFieldAccurate) {
+  // The far field runs in float in units of the box of all centres
+  // (gravity_tree.cpp, cell_term): one particle 1e8 m away (an escaper
+  // after years of flight) makes that box 4e5 times the 3000-particle
+  // aggregate, so the aggregate's small cells have scaled moments down to
+  // ~1e-30. The accelerations must stay finite and keep the accuracy of
+  // MeetsTheAccuracyTargetsAtThetaHalf for the aggregate (median 1.84e-5,
+  // p99 2.60e-4 there, with the same cells: the outlier only moves the
+  // units): median < 2.5e-5, p99 < 3.5e-4; and the outlier sees the
+  // aggregate as one cell, (R/d)^5 ~ 1e-27 plus float rounding (~1e-7).
+  rubble::TestAggregate a = aggregate3000();
+  a.x.push_back(1e8);
+  a.y.push_back(0);
+  a.radius.push_back(2.5);
+  a.mass.push_back(a.mass[1]);
+  const std::size_t n = a.x.size();
+  const rubble::GravityInput in{a.x, a.y, a.mass, a.radius, kG};
+  std::vector<double> dx(n), dy(n), tx(n), ty(n);
+  rubble::gravity_direct(in, dx, dy, 1);
+  rubble::GravityTree tree;
+  tree.accelerations(in, 0.5, tx, ty, 1);
+  std::vector<double> e(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    ASSERT_TRUE(std::isfinite(tx[i]) && std::isfinite(ty[i]));
+    e[i] = std::hypot(tx[i] - dx[i], ty[i] - dy[i]) / std::hypot(dx[i], dy[i]);
+  }
+  std::sort(e.begin(), e.end());
+  EXPECT_LT(e[e.size() / 2], 2.5e-5);
+  EXPECT_LT(e[(99 * e.size()) / 100], 3.5e-4);
+  const double out =
+      std::hypot(tx[n - 1] - dx[n - 1], ty[n - 1] - dy[n - 1]) / std::hypot(dx[n - 1], dy[n - 1]);
+  EXPECT_LT(out, 1e-6);
+}
+
 TEST(GravityTree, AllParticlesAtOnePoint) {
   std::vector<double> x(50, 1.0), y(50, 2.0), m(50, 1e9), r(50, 1.0);
   std::vector<double> ax(50, 7), ay(50, 7);

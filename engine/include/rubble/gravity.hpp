@@ -58,9 +58,12 @@ struct GravityTreeStats {
 // centres, delta = offset of its centre of mass from the box centre; Barnes
 // 1994) and no sphere of the cell can touch a sphere of the group. All other
 // interactions, including every overlapping pair, use the exact pair law
-// above, evaluated in single precision on offsets taken in double from the
-// group's first particle (relative error ~1e-7 per pair, far below the
-// multipole error; distances and radii must lie in [1e-12, 1e12]).
+// above. Both fields are evaluated in single precision on offsets taken in
+// double from the group's first particle (relative error ~1e-7 per term,
+// far below the multipole error): the near field in metres (distances and
+// radii must lie in [1e-12, 1e12]), the far field in units of the box of
+// all centres, where nothing can overflow (the smallest cells' highest
+// moments flush towards zero only when the box exceeds ~1e8 leaf sizes).
 class GravityTree {
  public:
   GravityTree();

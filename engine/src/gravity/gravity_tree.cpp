@@ -21,8 +21,12 @@
 //      leaves), then the group's particles, 8 at a time in SIMD lanes, sum
 //      them in list order. A particle's result depends only on its group's
 //      lists, so it is identical for any thread count and schedule.
-// Where the time goes (N = 3000, theta = 0.5, one thread, perf samples):
-// exact pairs ~40%, multipole terms ~35%, walks ~13%, build ~9%, sort ~3%.
+// Both fields are summed in single precision (8 lanes per AVX2 register;
+// see accumulate_cells and accumulate_near), on offsets rounded from double.
+// Where the time goes (N = 3000, theta = 0.5, one thread, AVX2, perf
+// samples; all double -> both fields float, 2.37 -> 1.40 ms): exact pairs
+// 44% -> 29%, multipole terms and list preparation 37% -> 50%, walks 6% ->
+// 9%, build 5% -> 8%, sort 2% -> 4%.
 // All buffers are sized by reserve() or the first call with a larger N (or
 // more threads); later calls do not allocate.
 #include <omp.h>
@@ -153,19 +157,23 @@ constexpr Term kTerms[] = {
 constexpr int terms_for_order(int order) {
   return order >= 4 ? 8 : order == 3 ? 5 : 3;
 }
-// A cell's traversal record: centre of mass and the moment parts of the
-// terms, packed into one 128-byte block so that evaluating an accepted cell
-// reads two cache lines (the real moments M, T, mu_22 count once, complex
-// ones twice):
-//   cx cy | M T | re,im mu_20 | re,im mu_21 | re,im mu_30 | mu_22 | re,im mu_31 | re,im mu_40 | pad
+// A cell's traversal record: the moment parts of the terms in single
+// precision, scaled to the call's units (lengths / lambda, masses / M_total;
+// see Impl::to_units), packed into one 64-byte cache line (the real moments
+// M, T, mu_22 count once, complex ones twice):
+//   pad pad | M T | re,im mu_20 | re,im mu_21 | re,im mu_30 | mu_22 | re,im mu_31 | re,im mu_40 |
+//   pad
+// The centre of mass stays in double (NodeHot): a group takes its offset
+// from the group's origin in double before rounding it.
 constexpr std::size_t kRecord = 16;
 // Where each term's moment parts sit in the record: the real part at re,
-// the imaginary part at im (-1 for real moments).
+// the imaginary part at im (-1 for real moments); and the degree a + b of
+// its moment (its power of length).
 struct FieldOf {
-  int re, im;
+  int re, im, degree;
 };
-constexpr FieldOf kTermFields[] = {{2, -1}, {3, -1},  {4, 5},   {6, 7},
-                                   {8, 9},  {10, -1}, {11, 12}, {13, 14}};
+constexpr FieldOf kTermFields[] = {{2, -1, 0}, {3, -1, 2},  {4, 5, 2},   {6, 7, 3},
+                                   {8, 9, 3},  {10, -1, 4}, {11, 12, 4}, {13, 14, 4}};
 
 // Targets evaluated together: one AVX-512 register (two AVX2 ones) of
 // group members, vectorised over the targets rather than over the sources,
@@ -187,110 +195,103 @@ struct Scratch {
   std::vector<std::uint32_t> cells;   // accepted cells (node ids), walk order
   std::vector<std::uint32_t> ranges;  // opened leaves: [begin, end) pairs, merged
   std::vector<float> nx, ny, nm, nr;  // their particles, single precision (see near_field)
+  std::vector<float> czx, czy;        // accepted cells' centres from the group origin, scaled
   std::int64_t cell_terms = 0, pair_terms = 0;  // interactions evaluated
   void resize(std::size_t particles, std::size_t nodes) {
     cells.resize(nodes);
     ranges.resize(2 * particles);
     for (auto* v : {&nx, &ny, &nm, &nr}) v->resize(particles);
+    for (auto* v : {&czx, &czy}) v->resize(nodes);
   }
 };
 
-// Acceleration / G of the accepted cells at kChunk targets (tx, ty),
-// added in list order to (ax, ay), one sum per target. a = -grad(phi) term
-// by term, with
-//   grad[Re(conj(A) z^k) r^-p] = k A conj(z)^(k-1) r^-p - p Re(conj(A) z^k) r^-(p+2) z,
-// p = n + k + 1, collected by powers of 1/r (constants are c_nk p and
-// c_nk k):
-//   radial R = M/r^3 + (3/4) T/r^5 + (15/4 g22 + 15/8 g31 + 45/64 A40)/r^7
-//              + (35/8 g33 + 35/16 g42)/r^9 + (315/64) g44/r^11,
-//   g_nk = Re(conj(A_nk) z^k),
-//   tangential t = (3/2 A22 conj(z) + 3/8 A31)/r^5
-//              + (15/8 A33 conj(z)^2 + 5/8 A42 conj(z))/r^7 + (35/16) A44 conj(z)^3/r^9,
-//   a = t - R z.
-// Order 2 is the classic monopole + quadrupole.
-// One accepted cell's term at a target: record f, offset z = (zx, zy) from
-// the cell's centre of mass, ri = 1/|z|; returns the acceleration / G.
+// The far field: one accepted cell's terms at one target, in single
+// precision and the call's units. With z the offset from the cell's centre
+// of mass to the target, r = |z|, i = 1/r and u = z i (a unit vector), the
+// gradient of each Legendre term
+//   grad[Re(conj(A) z^k) r^-p] = k A conj(z)^(k-1) r^-p - p Re(conj(A) z^k) r^-(p+2) z
+// (p = n + k + 1), collected by powers of i, gives
+//   a = i^2 [ -M u + i^2 (T2 + i (T3 + i T4)) ],
+//   T2 = 3/2 A22 conj(u) - (3/4 T + 15/4 G22) u,
+//   T3 = 3/8 A31 + 15/8 A33 conj(u)^2 - (15/8 G31 + 35/8 G33) u,
+//   T4 = 5/8 A42 conj(u) + 35/16 A44 conj(u)^3 - (45/64 A40 + 35/16 G42 + 315/64 G44) u,
+//   G_nk = Re(conj(A_nk) u^k).
+// Each bracket holds a moment of degree d times i^d, ~ M (l / r)^d <= M
+// theta^d: nothing in the evaluation is larger than the result M / r^2, so
+// float's range cannot overflow for any geometry (tiny high moments may
+// flush to zero, where they are negligible). Order 2 is the classic
+// monopole + quadrupole.
 template <int Order>
-inline void cell_term(const double* f, double zx, double zy, double ri, double& ax, double& ay) {
-  const double r20 = f[4], i20 = f[5];
-  const double i2 = ri * ri;
-  const double i3 = i2 * ri;
-  // z^2
-  const double z2x = zx * zx - zy * zy, z2y = 2 * zx * zy;
-  const double g22 = r20 * z2x + i20 * z2y;
-  // Monopole and quadrupole.
-  double rad7 = 3.75 * g22;
-  double tan5x = 1.5 * (r20 * zx + i20 * zy);
-  double tan5y = 1.5 * (i20 * zx - r20 * zy);
-  double rad9 = 0, rad11 = 0, tan7x = 0, tan7y = 0, tan9x = 0, tan9y = 0;
+inline void cell_term(const float* f, float zx, float zy, float ri, float& ax, float& ay) {
+  const float ux = zx * ri, uy = zy * ri;
+  const float u2x = ux * ux - uy * uy, u2y = 2 * ux * uy;
+  const float r20 = f[4], i20 = f[5];
+  // Degree 2: A22 = mu_20, T.
+  const float g22 = r20 * u2x + i20 * u2y;
+  const float c2 = 0.75f * f[3] + 3.75f * g22;
+  float bx = 1.5f * (r20 * ux + i20 * uy) - c2 * ux;
+  float by = 1.5f * (i20 * ux - r20 * uy) - c2 * uy;
   if constexpr (Order >= 3) {
-    const double r21 = f[6], i21 = f[7], r30 = f[8], i30 = f[9];
-    const double z3x = z2x * zx - z2y * zy, z3y = z2x * zy + z2y * zx;
-    const double g31 = r21 * zx + i21 * zy;
-    const double g33 = r30 * z3x + i30 * z3y;
-    rad7 += 1.875 * g31;
-    rad9 += 4.375 * g33;
-    tan5x += 0.375 * r21;
-    tan5y += 0.375 * i21;
-    // A33 conj(z^2)
-    tan7x += 1.875 * (r30 * z2x + i30 * z2y);
-    tan7y += 1.875 * (i30 * z2x - r30 * z2y);
+    // Degree 3: A31 = mu_21, A33 = mu_30.
+    const float r21 = f[6], i21 = f[7], r30 = f[8], i30 = f[9];
+    const float u3x = u2x * ux - u2y * uy, u3y = u2x * uy + u2y * ux;
+    const float g31 = r21 * ux + i21 * uy;
+    const float g33 = r30 * u3x + i30 * u3y;
+    const float c3 = 1.875f * g31 + 4.375f * g33;
+    float dx = 0.375f * r21 + 1.875f * (r30 * u2x + i30 * u2y) - c3 * ux;
+    float dy = 0.375f * i21 + 1.875f * (i30 * u2x - r30 * u2y) - c3 * uy;
     if constexpr (Order >= 4) {
-      const double m22 = f[10], r31 = f[11], i31 = f[12], r40 = f[13], i40 = f[14];
-      const double z4x = z3x * zx - z3y * zy, z4y = z3x * zy + z3y * zx;
-      const double g42 = r31 * z2x + i31 * z2y;
-      const double g44 = r40 * z4x + i40 * z4y;
-      rad7 += 0.703125 * m22;
-      rad9 += 2.1875 * g42;
-      rad11 = 4.921875 * g44;
-      // A42 conj(z), A44 conj(z^3)
-      tan7x += 0.625 * (r31 * zx + i31 * zy);
-      tan7y += 0.625 * (i31 * zx - r31 * zy);
-      tan9x = 2.1875 * (r40 * z3x + i40 * z3y);
-      tan9y = 2.1875 * (i40 * z3x - r40 * z3y);
+      // Degree 4: A40 = mu_22, A42 = mu_31, A44 = mu_40.
+      const float m22 = f[10], r31 = f[11], i31 = f[12], r40 = f[13], i40 = f[14];
+      const float u4x = u3x * ux - u3y * uy, u4y = u3x * uy + u3y * ux;
+      const float g42 = r31 * u2x + i31 * u2y;
+      const float g44 = r40 * u4x + i40 * u4y;
+      const float c4 = 0.703125f * m22 + 2.1875f * g42 + 4.921875f * g44;
+      const float ex = 0.625f * (r31 * ux + i31 * uy) + 2.1875f * (r40 * u3x + i40 * u3y) - c4 * ux;
+      const float ey = 0.625f * (i31 * ux - r31 * uy) + 2.1875f * (i40 * u3x - r40 * u3y) - c4 * uy;
+      dx += ri * ex;
+      dy += ri * ey;
     }
+    bx += ri * dx;
+    by += ri * dy;
   }
-  // Horner in 1/r^2.
-  const double radial = i3 * (f[2] + i2 * (0.75 * f[3] + i2 * (rad7 + i2 * (rad9 + i2 * rad11))));
-  const double i5 = i3 * i2;
-  const double ux = i5 * (tan5x + i2 * (tan7x + i2 * tan9x));
-  const double uy = i5 * (tan5y + i2 * (tan7y + i2 * tan9y));
-  ax += ux - radial * zx;
-  ay += uy - radial * zy;
+  const float i2 = ri * ri;
+  ax += i2 * (i2 * bx - f[2] * ux);
+  ay += i2 * (i2 * by - f[2] * uy);
 }
 
-// Acceleration / G of the accepted cells at kChunk targets (tx, ty),
-// added in list order to (ax, ay), one sum per target. a = -grad(phi) term
-// by term, with
-//   grad[Re(conj(A) z^k) r^-p] = k A conj(z)^(k-1) r^-p - p Re(conj(A) z^k) r^-(p+2) z,
-// p = n + k + 1, collected by powers of 1/r (constants are c_nk p and
-// c_nk k):
-//   radial R = M/r^3 + (3/4) T/r^5 + (15/4 g22 + 15/8 g31 + 45/64 A40)/r^7
-//              + (35/8 g33 + 35/16 g42)/r^9 + (315/64) g44/r^11,
-//   g_nk = Re(conj(A_nk) z^k),
-//   tangential t = (3/2 A22 conj(z) + 3/8 A31)/r^5
-//              + (15/8 A33 conj(z)^2 + 5/8 A42 conj(z))/r^7 + (35/16) A44 conj(z)^3/r^9,
-//   a = t - R z.
-// Order 2 is the classic monopole + quadrupole. (Sharing one division
-// between two cells, as accumulate_ranges does for pairs, gains nothing
-// here: this loop is bound by its ~100 multiplications and additions.)
+// Acceleration of the accepted cells at kChunk targets (offsets tx, ty from
+// the group origin, scaled), cells given by their records and scaled
+// offsets (czx, czy) from the same origin, added in list order, one sum per
+// target: float within blocks of kCellBlock cells, double across blocks.
+constexpr std::size_t kCellBlock = 32;
 template <int Order>
-void accumulate_cells(const double* tx, const double* ty, const double* rec,
-                      const std::uint32_t* cells, std::size_t n, double (&ax)[kChunk],
-                      double (&ay)[kChunk]) {
-  double sx[kChunk], sy[kChunk];
-  for (std::size_t k = 0; k < kChunk; ++k) sx[k] = sy[k] = 0;
-  for (std::size_t c = 0; c < n; ++c) {
-    const double* f = rec + kRecord * cells[c];
+void accumulate_cells(const float* tx, const float* ty, const float* rec, const Scratch& s,
+                      std::size_t n, double (&ax)[kChunk], double (&ay)[kChunk]) {
+  double dx_sum[kChunk], dy_sum[kChunk];
+  for (std::size_t k = 0; k < kChunk; ++k) dx_sum[k] = dy_sum[k] = 0;
+  const std::uint32_t* cells = s.cells.data();
+  for (std::size_t c0 = 0; c0 < n; c0 += kCellBlock) {
+    const std::size_t c1 = std::min(n, c0 + kCellBlock);
+    float sx[kChunk], sy[kChunk];
+    for (std::size_t k = 0; k < kChunk; ++k) sx[k] = sy[k] = 0;
+    for (std::size_t c = c0; c < c1; ++c) {
+      const float* f = rec + kRecord * cells[c];
+      const float cx = s.czx[c], cy = s.czy[c];
 #pragma omp simd
+      for (std::size_t k = 0; k < kChunk; ++k) {
+        const float zx = tx[k] - cx, zy = ty[k] - cy;
+        cell_term<Order>(f, zx, zy, 1.0f / std::sqrt(zx * zx + zy * zy), sx[k], sy[k]);
+      }
+    }
     for (std::size_t k = 0; k < kChunk; ++k) {
-      const double zx = tx[k] - f[0], zy = ty[k] - f[1];
-      cell_term<Order>(f, zx, zy, 1.0 / std::sqrt(zx * zx + zy * zy), sx[k], sy[k]);
+      dx_sum[k] += sx[k];
+      dy_sum[k] += sy[k];
     }
   }
   for (std::size_t k = 0; k < kChunk; ++k) {
-    ax[k] = sx[k];
-    ay[k] = sy[k];
+    ax[k] = dx_sum[k];
+    ay[k] = dy_sum[k];
   }
 }
 
@@ -392,7 +393,11 @@ struct GravityTree::Impl {
   std::vector<Node> nodes;
   // Their traversal copies, dense ids (2 capacity).
   std::vector<NodeHot> hot;
-  std::vector<double> rec;  // cell records, kRecord per node
+  std::vector<float> rec;  // cell records, kRecord per node (scaled, see to_units)
+  // The far field's units: lengths in lambda (the side of the box of the
+  // centres), masses in M_total; accelerations come out in M_total /
+  // lambda^2 (times G).
+  double lambda = 1, inv_lambda = 1, mass_unit = 1;
   std::uint32_t node_count = 0, leaf_count = 0;
   std::uint32_t particles = 0;                   // of the current call
   double key_x0 = 0, key_y0 = 0, key_scale = 0;  // Morton quantisation
@@ -409,7 +414,7 @@ struct GravityTree::Impl {
     for (auto* v : {&smf, &srf}) v->assign(n + kChunk, 0.0f);
     nodes.resize(2 * n);
     hot.resize(2 * n);
-    rec.resize(2 * n * kRecord);
+    rec.assign(2 * n * kRecord, 0.0f);
     for (auto& s : scratch) s.resize(n, 2 * n);
   }
   void reserve_threads(int threads) {
@@ -445,6 +450,8 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
     const double side = std::max(xmax - xmin, ymax - ymin);
     // All centres coincident: any scale works, every key is 0.
     key_scale = side > 0 ? static_cast<double>(kKeyMax) / side : 0.0;
+    lambda = side > 0 ? side : 1.0;
+    inv_lambda = 1 / lambda;
     key_x0 = xmin;
     key_y0 = ymin;
   }
@@ -681,6 +688,7 @@ void GravityTree::Impl::compact() {
   int top = 0;
   stack[top++] = {0, 0, 0};
   std::uint32_t next = 1;
+  mass_unit = nodes[0].mu[0].re > 0 ? nodes[0].mu[0].re : 1.0;
   node_count = 0;
   leaf_count = 0;
   while (top > 0) {
@@ -689,15 +697,13 @@ void GravityTree::Impl::compact() {
     const std::uint32_t first = next;
     next += nd.n_children;
     hot[it.new_id] = {nd.cx, nd.cy, nd.open, nd.reach, nd.begin, nd.end, first, nd.n_children};
-    double* r = &rec[kRecord * it.new_id];
-    r[0] = nd.cx;
-    r[1] = nd.cy;
+    float* r = &rec[kRecord * it.new_id];
     for (int f = 0; f < 8; ++f) {
       const Complex& mu = nd.mu[kTerms[f].moment];
-      r[kTermFields[f].re] = mu.re;
-      if (kTermFields[f].im >= 0) r[kTermFields[f].im] = mu.im;
+      const double unit = mass_unit * std::pow(lambda, kTermFields[f].degree);
+      r[kTermFields[f].re] = static_cast<float>(mu.re / unit);
+      if (kTermFields[f].im >= 0) r[kTermFields[f].im] = static_cast<float>(mu.im / unit);
     }
-    r[kRecord - 1] = 0;
     ++node_count;
     if (nd.n_children == 0) {
       ++leaf_count;
@@ -774,6 +780,7 @@ template <int Order>
 void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<double> ay) {
   const auto groups = static_cast<long>((particles + kGroup - 1) / kGroup);
   Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
+  const double far_unit = mass_unit * inv_lambda * inv_lambda;
   {
     // Any schedule gives the same results (each group is self-contained);
     // dynamic balances groups of different cost.
@@ -786,10 +793,19 @@ void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<doubl
       const double ox = sx[begin], oy = sy[begin];
       const std::size_t n_near = near_sources(sx.data(), sy.data(), smf.data(), srf.data(),
                                               s.ranges.data(), n_ranges, ox, oy, s);
+      for (std::size_t c = 0; c < n_cells; ++c) {
+        const NodeHot& h = hot[s.cells[c]];
+        s.czx[c] = static_cast<float>((h.cx - ox) * inv_lambda);
+        s.czy[c] = static_cast<float>((h.cy - oy) * inv_lambda);
+      }
       for (std::uint32_t k0 = begin; k0 < end; k0 += kChunk) {
         double cx[kChunk], cy[kChunk], px[kChunk], py[kChunk];
-        accumulate_cells<Order>(&sx[k0], &sy[k0], rec.data(), s.cells.data(), n_cells, cx, cy);
         float tx[kChunk], ty[kChunk];
+        for (std::size_t k = 0; k < kChunk; ++k) {
+          tx[k] = static_cast<float>((sx[k0 + k] - ox) * inv_lambda);
+          ty[k] = static_cast<float>((sy[k0 + k] - oy) * inv_lambda);
+        }
+        accumulate_cells<Order>(tx, ty, rec.data(), s, n_cells, cx, cy);
         for (std::size_t k = 0; k < kChunk; ++k) {
           tx[k] = static_cast<float>(sx[k0 + k] - ox);
           ty[k] = static_cast<float>(sy[k0 + k] - oy);
@@ -798,8 +814,8 @@ void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<doubl
         const std::uint32_t members = std::min<std::uint32_t>(kChunk, end - k0);
         for (std::uint32_t k = 0; k < members; ++k) {
           const std::uint32_t i = order[k0 + k];
-          ax[i] = g * (cx[k] + px[k]);
-          ay[i] = g * (cy[k] + py[k]);
+          ax[i] = g * (far_unit * cx[k] + px[k]);
+          ay[i] = g * (far_unit * cy[k] + py[k]);
         }
       }
       const auto members = static_cast<std::int64_t>(end - begin);
