@@ -64,3 +64,14 @@ rubble_test(test_distributions)
 rubble_test(test_impact)
 rubble_test(test_formation)
 rubble_test(test_scenario)
+# Every `#pragma omp simd` loop of the hot kernels must be vectorised by the
+# compiler (a scalar fallback keeps the results and loses 2-3x, silently):
+# GCC's vectoriser report on the release flags, see the script.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release"
+   AND NOT RUBBLE_SANITIZE)
+  add_test(NAME hot_loops_vectorise
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_hot_loops_vectorise.sh ${CMAKE_BINARY_DIR}
+      ${CMAKE_SOURCE_DIR} engine/src/contact_kernel.cpp engine/src/gravity/gravity_tree.cpp
+      engine/src/gravity/gravity_direct.cpp)
+  set_tests_properties(hot_loops_vectorise PROPERTIES LABELS unit)
+endif()

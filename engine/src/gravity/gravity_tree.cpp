@@ -39,7 +39,6 @@
 #include <utility>
 #include <vector>
 
-#include "gravity/pair_kernel.hpp"
 #include "rubble/error.hpp"
 #include "rubble/gravity.hpp"
 
@@ -314,17 +313,20 @@ std::size_t near_sources(const double* x, const double* y, const float* m, const
                          const std::uint32_t* ranges, std::size_t n_ranges, double ox, double oy,
                          Scratch& s) {
   std::size_t c = 0;
+  float* __restrict nx = s.nx.data();
+  float* __restrict ny = s.ny.data();
+  float* __restrict nm = s.nm.data();
+  float* __restrict nr = s.nr.data();
   for (std::size_t q = 0; q < n_ranges; ++q) {
-    const std::uint32_t b = ranges[2 * q], e = ranges[2 * q + 1];
+    const std::size_t b = ranges[2 * q], len = ranges[2 * q + 1] - b;
 #pragma omp simd
-    for (std::uint32_t j = b; j < e; ++j) {
-      const std::size_t k = c + (j - b);
-      s.nx[k] = static_cast<float>(x[j] - ox);
-      s.ny[k] = static_cast<float>(y[j] - oy);
-      s.nm[k] = m[j];
-      s.nr[k] = r[j];
+    for (std::size_t t = 0; t < len; ++t) {
+      nx[c + t] = static_cast<float>(x[b + t] - ox);
+      ny[c + t] = static_cast<float>(y[b + t] - oy);
+      nm[c + t] = m[b + t];
+      nr[c + t] = r[b + t];
     }
-    c += e - b;
+    c += len;
   }
   return c;
 }
