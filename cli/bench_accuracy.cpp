@@ -471,7 +471,9 @@ void write_plot(const std::vector<Row>& rows, const std::string& path, const std
   spec.y = {"RMS position error at tau = 2.92e-3 (mean diameters)", true, {}, {}};
   spec.width = 1200;
   spec.height = 800;
-  spec.legend_corner = render::PlotSpec::Corner::TopRight;
+  // Bottom left is cheap and accurate at once: the corner no setting reaches
+  // (at the top right the legend hid the dt 1/100 point).
+  spec.legend_corner = render::PlotSpec::Corner::BottomLeft;
   std::vector<std::string> knobs;
   for (const Row& r : rows) {
     if (r.setting.group != "impact" || !r.ok || r.setting.knob == "reference") continue;
