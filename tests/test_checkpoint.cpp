@@ -47,6 +47,29 @@ TEST(Checkpoint, SaveLoadStepEqualsUninterrupted) {
   }
 }
 
+TEST(Checkpoint, HistoryByPairIndexEqualsTheMergeJoin) {
+  // A step whose broadphase pair list is unchanged reads each pair's spring
+  // history by pair index; after a reload (or a new pair list) it is found
+  // by merge-joining the previous contacts (contact_kernel.cpp). A run
+  // reloaded every 7 steps takes the merge-join path on one step in 7, the
+  // uninterrupted run almost never: both must give the same bits, with
+  // sliding and rolling springs in use and pairs changing (the cluster
+  // settles and collapses under its gravity).
+  const std::string path = test::temp_dir("ckpt_hist") + "/state.h5";
+  World reference = test::make_cluster(kSide);
+  World reloaded = test::make_cluster(kSide);
+  const Counters before = reference.counters();
+  for (int k = 0; k < 30; ++k) {
+    reference.step(7);
+    reloaded.step(7);
+    save_checkpoint(reloaded, path, true);
+    reloaded = load_checkpoint(path, 0);
+  }
+  ASSERT_GT(reference.counters().proxy_moves, before.proxy_moves);  // pair lists changed
+  ASSERT_FALSE(reference.contacts().empty());
+  EXPECT_EQ(reloaded.state_hash(), reference.state_hash());
+}
+
 TEST(Checkpoint, ThreadCountDoesNotChangeTheContinuation) {
   const std::string path = test::temp_dir("thr") + "/state.h5";
   World a = test::make_cluster(kSide, 1);

@@ -60,6 +60,7 @@ void Broadphase::clear() {
   }
   n_ = 0;
   pairs_.clear();
+  ++version_;
   pairs_by_j_.clear();
   std::fill(first_of_i_.begin(), first_of_i_.end(), 0);
   std::fill(first_of_j_.begin(), first_of_j_.end(), 0);
@@ -143,6 +144,7 @@ int Broadphase::apply_moves(const double* x, const double* y, const double* r, i
 }
 
 void Broadphase::rebuild_index(int n) {
+  ++version_;
   // Counting sort of the pair ids by each member; a stable pass in pair
   // order keeps each particle's pairs_by_j() range ascending.
   const auto un = static_cast<std::size_t>(n);

@@ -56,6 +56,9 @@ class Broadphase {
   int size() const { return n_; }
 
   std::span<const Pair> pairs() const { return pairs_; }
+  // Changes whenever pairs() does (a new list, even if equal): data kept per
+  // pair by a caller is valid while the version it was written at is.
+  std::uint64_t version() const { return version_; }
   // The index by particle (see above); each offset array has n + 1 entries.
   const std::int32_t* first_of_i() const { return first_of_i_.data(); }
   const std::int32_t* first_of_j() const { return first_of_j_.data(); }
@@ -84,6 +87,7 @@ class Broadphase {
   std::vector<Pair> pairs_, kept_, fresh_;             // sorted pair lists and scratch
   std::vector<std::int32_t> first_of_i_, first_of_j_;  // (capacity + 1) pair index offsets
   std::vector<std::int32_t> pairs_by_j_;               // (pairs) pair ids grouped by j
+  std::uint64_t version_ = 0;                          // see version()
   std::vector<std::int32_t> cursor_;                   // (capacity) index build scratch
   int n_ = 0;                                          // particles with a proxy
 };

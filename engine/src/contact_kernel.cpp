@@ -147,11 +147,17 @@ void contact_pass(const ContactParams& cp, const Source& body,
   out.sliding = out.rolling = 0;
   out.stiffness_excess = -INFINITY;
   if (pairs.empty()) return;
-  // Merge-join cursor into the previous contacts (both sorted by (i, j)).
-  const Contact* hist = std::lower_bound(
-      prev.data(), prev.data() + prev.size(), pairs.front(),
-      [](const Contact& c, const Broadphase::Pair& k) { return key_less(c, k.i, k.j); });
+  // Merge-join cursor into the previous contacts (both sorted by (i, j)),
+  // unless the history comes by pair index.
+  const PairHistory* hist_in = out.hist_in;
+  PairHistory* hist_out = out.hist_out;
+  const Contact* hist = prev.data();
   const Contact* hist_end = prev.data() + prev.size();
+  if (hist_in == nullptr) {
+    hist = std::lower_bound(
+        hist, hist_end, pairs.front(),
+        [](const Contact& c, const Broadphase::Pair& k) { return key_less(c, k.i, k.j); });
+  }
 
   Block b;
   double excess = -INFINITY;
@@ -180,12 +186,18 @@ void contact_pass(const ContactParams& cp, const Source& body,
         out.worst = {INFINITY, i, j, 0.0};
         continue;
       }
-      // Find this pair's history (delta_s, delta_r) if it was touching; a
-      // pair that does not touch now drops it.
-      while (hist != hist_end && key_less(*hist, i, j)) ++hist;
-      const bool has_history = hist != hist_end && hist->i == i && hist->j == j;
-      b.hs[m] = has_history ? hist->delta_s : 0.0;
-      b.hr[m] = has_history ? hist->delta_r : 0.0;
+      // This pair's history (delta_s, delta_r) if it was touching; a pair
+      // that does not touch now drops it.
+      if (hist_in != nullptr) {
+        b.hs[m] = hist_in[q].ds;
+        b.hr[m] = hist_in[q].dr;
+      } else {
+        while (hist != hist_end && key_less(*hist, i, j)) ++hist;
+        const bool has_history = hist != hist_end && hist->i == i && hist->j == j;
+        b.hs[m] = has_history ? hist->delta_s : 0.0;
+        b.hr[m] = has_history ? hist->delta_r : 0.0;
+      }
+      if (hist_out != nullptr) hist_out[q] = {0.0, 0.0};  // after the read: may alias
       b.dx[m] = dx;
       b.dy[m] = dy;
       b.d2[m] = d2;
@@ -228,6 +240,8 @@ void contact_pass(const ContactParams& cp, const Source& body,
       c.delta_r = b.dr[k];
       c.flags = flags;
       out.forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
+      if (hist_out != nullptr)
+        hist_out[static_cast<std::size_t>(b.pair[k])] = {c.delta_s, c.delta_r};
     }
   }
   out.stiffness_excess = excess;

@@ -86,11 +86,24 @@ struct PairForce {
   double fx, fy, ti, tj;
 };
 
+// A pair's spring history (delta_s, delta_r; zero when it does not touch),
+// kept per candidate pair so that a step whose pair list is unchanged reads
+// it by index instead of merge-joining the previous contacts.
+struct PairHistory {
+  double ds, dr;
+};
+
 // Where a kernel call writes, and what it reports.
 struct KernelOutput {
   Contact* contacts = nullptr;  // room for one contact per pair
   PairForce* forces = nullptr;  // (pairs) one entry per candidate pair, in pair order
-  std::size_t count = 0;        // contacts written
+  // Optional, indexed like forces: the history written by the previous pass
+  // over this very pair list (then `prev` is not searched), and where this
+  // pass writes it (may be the same array: each entry is read before it is
+  // written).
+  const PairHistory* hist_in = nullptr;
+  PairHistory* hist_out = nullptr;
+  std::size_t count = 0;  // contacts written
   OverlapReport worst{};
   // max over the contacts of S_n - max_stiffness_per_mass * m_eff: > 0 when
   // some contact breaks the omega dt bound (found again by the caller).

@@ -94,6 +94,7 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   w.contacts.reserve(6 * cap);
   w.prev_contacts.reserve(6 * cap);
   w.pair_forces.reserve(8 * cap);
+  w.pair_hist.reserve(8 * cap);
   w.bodies.resize(cap);
   w.escaped.reserve(cap);
   w.resize_thread_buffers();
@@ -316,7 +317,10 @@ void World::Impl::update_broadphase() {
 void World::Impl::evaluate_contacts(double dt_history) {
   std::swap(contacts, prev_contacts);
   contacts.clear();
-  if (!def.effects.contacts) return;
+  if (!def.effects.contacts) {
+    pair_hist_version = ~std::uint64_t{0};
+    return;
+  }
   const std::span<const Broadphase::Pair> pairs = broadphase.pairs();
   const std::span<const Contact> prev(prev_contacts);
   if (!bodies_current) {
@@ -329,6 +333,9 @@ void World::Impl::evaluate_contacts(double dt_history) {
   counters.contact_evaluations += static_cast<std::int64_t>(pairs.size());
   // Grows only if the pair list outgrows its reservation.
   if (pair_forces.size() < pairs.size()) pair_forces.resize(pairs.size());
+  if (pair_hist.size() < pairs.size()) pair_hist.resize(pairs.size());
+  // The pair list is the one the history was written for: read it by index.
+  const bool hist_valid = pair_hist_version == broadphase.version();
   // The omega dt bound for the dt of this step (set_dt and set_material may
   // have changed either since the last one).
   contact_params.max_stiffness_per_mass = (kMaxOmegaDt / def.dt) * (kMaxOmegaDt / def.dt);
@@ -344,6 +351,8 @@ void World::Impl::evaluate_contacts(double dt_history) {
     contacts.resize(pairs.size());
     outs[0].contacts = contacts.data();
     outs[0].forces = pair_forces.data();
+    outs[0].hist_in = hist_valid ? pair_hist.data() : nullptr;
+    outs[0].hist_out = pair_hist.data();
     contact_pass(contact_params, bodies.data(), pairs, prev, dt_history, outs[0]);
     contacts.resize(outs[0].count);
   } else {
@@ -359,6 +368,8 @@ void World::Impl::evaluate_contacts(double dt_history) {
         auto& buf = chunk_contacts[static_cast<std::size_t>(c)];
         outs[c].contacts = buf.data();
         outs[c].forces = pair_forces.data() + b;
+        outs[c].hist_in = hist_valid ? pair_hist.data() + b : nullptr;
+        outs[c].hist_out = pair_hist.data() + b;
         contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history,
                      outs[c]);
       }
@@ -376,6 +387,7 @@ void World::Impl::evaluate_contacts(double dt_history) {
       }
     }
   }
+  pair_hist_version = broadphase.version();
   OverlapReport w{};
   double excess = -INFINITY;
   for (int c = 0; c < chunks; ++c) {

@@ -70,6 +70,10 @@ struct World::Impl {
   // Force of each candidate pair on its members (broadphase pairs), summed
   // per particle by finish_forces().
   std::vector<PairForce> pair_forces;
+  // Spring history per candidate pair, written by the last contact pass
+  // over the broadphase's pair list of version pair_hist_version.
+  std::vector<PairHistory> pair_hist;
+  std::uint64_t pair_hist_version = ~std::uint64_t{0};
   std::vector<KernelBody> bodies;
   bool bodies_current = false;
   // Particles that left their broadphase boxes in kick_drift(), per thread
