@@ -152,10 +152,6 @@ constexpr Term kTerms[] = {
     {4, 2, 5.0 / 16, moment_index(3, 1)},   //      + 35/64 cos 4psi
     {4, 4, 35.0 / 64, moment_index(4, 0)},  //
 };
-// Terms used for each expansion order (terms of degree <= order).
-constexpr int terms_for_order(int order) {
-  return order >= 4 ? 8 : order == 3 ? 5 : 3;
-}
 // A cell's traversal record: the moment parts of the terms in single
 // precision, scaled to the call's units (lengths / lambda, masses / M_total;
 // see Impl::to_units), packed into one 64-byte cache line (the real moments
@@ -166,18 +162,17 @@ constexpr int terms_for_order(int order) {
 // from the group's origin in double before rounding it.
 constexpr std::size_t kRecord = 16;
 // Where each term's moment parts sit in the record: the real part at re,
-// the imaginary part at im (-1 for real moments); and the degree a + b of
-// its moment (its power of length).
+// the imaginary part at im (-1 for real moments).
 struct FieldOf {
-  int re, im, degree;
+  int re, im;
 };
-constexpr FieldOf kTermFields[] = {{2, -1, 0}, {3, -1, 2},  {4, 5, 2},   {6, 7, 3},
-                                   {8, 9, 3},  {10, -1, 4}, {11, 12, 4}, {13, 14, 4}};
+constexpr FieldOf kTermFields[] = {{2, -1}, {3, -1},  {4, 5},   {6, 7},
+                                   {8, 9},  {10, -1}, {11, 12}, {13, 14}};
 
-// Targets evaluated together: one AVX-512 register (two AVX2 ones) of
-// group members, vectorised over the targets rather than over the sources,
-// so the interaction lists need not be copied into vector-friendly arrays:
-// a list is node ids and particle ranges of the sorted arrays.
+// Targets evaluated together: 8 floats, one AVX2 register of group
+// members, vectorised over the targets rather than over the sources, so the
+// interaction lists need no vector-friendly layout: a list is node ids (and
+// the particles of opened leaves, copied once per group as floats).
 constexpr std::size_t kChunk = 8;
 // Targets per group (one walk): kGroup consecutive particles of the
 // Morton order, not a tree leaf, so that every chunk but the last one is
@@ -702,7 +697,8 @@ void GravityTree::Impl::compact() {
     float* r = &rec[kRecord * it.new_id];
     for (int f = 0; f < 8; ++f) {
       const Complex& mu = nd.mu[kTerms[f].moment];
-      const double unit = mass_unit * std::pow(lambda, kTermFields[f].degree);
+      // A_nk = mu_((n+k)/2, (n-k)/2) has the dimension of mass * length^n.
+      const double unit = mass_unit * std::pow(lambda, kTerms[f].n);
       r[kTermFields[f].re] = static_cast<float>(mu.re / unit);
       if (kTermFields[f].im >= 0) r[kTermFields[f].im] = static_cast<float>(mu.im / unit);
     }
