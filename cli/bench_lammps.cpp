@@ -121,6 +121,13 @@ void write_lammps_inputs(const World& w, const std::string& dir, int warmup, int
   fs::create_directories(dir, ec);
   if (ec) throw Error("bench step --export-lammps: cannot create " + dir + ": " + ec.message());
   const fs::path d(dir);
+  // Never replace a file the user may want: refuse before writing anything.
+  for (const char* name : {"data.aggregate", "in.contacts", "in.gravity", "gravity.table"}) {
+    if (fs::exists(d / name)) {
+      throw Error("bench step --export-lammps: " + (d / name).string() +
+                  " exists; give a folder without LAMMPS inputs");
+    }
+  }
 
   // Box: the packing's bounding box plus a margin of 10 largest radii.
   double x0 = s.x[0], x1 = s.x[0], y0 = s.y[0], y1 = s.y[0];

@@ -12,7 +12,7 @@ namespace rubble::cli {
 // (created if missing): the world's particles and velocities, material and
 // step, each input running `warmup` untimed then `steps` timed steps (the
 // gravity input a tenth of them). Throws rubble::Error naming the file when
-// one cannot be written.
+// one already exists (nothing is written then) or cannot be written.
 void write_lammps_inputs(const World& w, const std::string& dir, int warmup, int steps);
 
 }  // namespace rubble::cli
