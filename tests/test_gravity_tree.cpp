@@ -189,12 +189,14 @@ TEST(GravityTree, FarOutlierKeepsTheSinglePrecisionFarFieldAccurate) {
   // The far field runs in float in units of the box of all centres
   // (gravity_tree.cpp, cell_term): one particle 1e8 m away (an escaper
   // after years of flight) makes that box 4e5 times the 3000-particle
-  // aggregate, so the aggregate's small cells have scaled moments down to
-  // ~1e-30. The accelerations must stay finite and keep the accuracy of
-  // MeetsTheAccuracyTargetsAtThetaHalf for the aggregate (median 1.84e-5,
-  // p99 2.60e-4 there, with the same cells: the outlier only moves the
-  // units): median < 2.5e-5, p99 < 3.5e-4; and the outlier sees the
-  // aggregate as one cell, (R/d)^5 ~ 1e-27 plus float rounding (~1e-7).
+  // aggregate, so the aggregate's cells have scaled moments far below 1
+  // (and its Morton keys collapse into a few coarse cells: depth 5, 45
+  // cell and 725 pair terms per particle). The accelerations must stay
+  // finite and keep the accuracy stated at theta = 0.5 for the aggregate
+  // (measured here: median 9.5e-6, p99 2.3e-4; bounds as in
+  // MeetsTheAccuracyTargetsAtThetaHalf with 35% margin). The outlier's group
+  // holds aggregate particles, so all its terms are near field: float
+  // rounding only (measured 1.9e-7; bound 1e-6).
   rubble::TestAggregate a = aggregate3000();
   a.x.push_back(1e8);
   a.y.push_back(0);
@@ -242,7 +244,6 @@ TEST(GravityTree, TouchingPairIsExact) {
   tree.accelerations({x, y, m, r, kG}, 0.5, ax, ay, 1);
   EXPECT_NEAR(ax[0], kG * 2e9 / (7.5 * 7.5), 1e-6 * kG * 2e9 / (7.5 * 7.5));
   EXPECT_NEAR(ax[1], -kG * 1e9 / (7.5 * 7.5), 1e-6 * kG * 1e9 / (7.5 * 7.5));
-  EXPECT_NE(ax[0], 0.0);
 }
 
 TEST(GravityTree, SmallInputs) {

@@ -39,6 +39,7 @@
 #include <utility>
 #include <vector>
 
+#include "gravity/pair_kernel.hpp"
 #include "rubble/error.hpp"
 #include "rubble/gravity.hpp"
 
@@ -154,7 +155,7 @@ constexpr Term kTerms[] = {
 };
 // A cell's traversal record: the moment parts of the terms in single
 // precision, scaled to the call's units (lengths / lambda, masses / M_total;
-// see Impl::to_units), packed into one 64-byte cache line (the real moments
+// see compact()), packed into one 64-byte cache line (the real moments
 // M, T, mu_22 count once, complex ones twice):
 //   pad pad | M T | re,im mu_20 | re,im mu_21 | re,im mu_30 | mu_22 | re,im mu_31 | re,im mu_40 |
 //   pad
@@ -188,7 +189,7 @@ constexpr std::uint32_t kGroup = 2 * kChunk;
 struct Scratch {
   std::vector<std::uint32_t> cells;   // accepted cells (node ids), walk order
   std::vector<std::uint32_t> ranges;  // opened leaves: [begin, end) pairs, merged
-  std::vector<float> nx, ny, nm, nr;  // their particles, single precision (see near_field)
+  std::vector<float> nx, ny, nm, nr;  // their particles, single precision (see accumulate_near)
   std::vector<float> czx, czy;        // accepted cells' centres from the group origin, scaled
   std::int64_t cell_terms = 0, pair_terms = 0;  // interactions evaluated
   void resize(std::size_t particles, std::size_t nodes) {
@@ -326,13 +327,6 @@ std::size_t near_sources(const double* x, const double* y, const float* m, const
   return c;
 }
 
-// pair_cube in single precision (same formula).
-inline float pair_cube_f(float dx, float dy, float s) {
-  const float r2 = dx * dx + dy * dy;
-  const float q2 = std::max(r2, s * s);
-  return q2 * std::sqrt(q2);
-}
-
 // Targets at offsets (tx, ty) from the same origin, radii tr. A source at a
 // target's own position (the target itself) contributes exactly zero. The
 // sums are float over blocks of kNearBlock sources and double across blocks:
@@ -354,7 +348,7 @@ void accumulate_near(const float* tx, const float* ty, const float* tr, const Sc
 #pragma omp simd
       for (std::size_t k = 0; k < kChunk; ++k) {
         const float dx = xj - tx[k], dy = yj - ty[k];
-        const float f = mj / pair_cube_f(dx, dy, tr[k] + rj);
+        const float f = mj / gravity_detail::pair_cube(dx, dy, tr[k] + rj);
         sx[k] += f * dx;
         sy[k] += f * dy;
       }

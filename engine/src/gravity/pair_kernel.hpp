@@ -29,9 +29,11 @@ inline double combine_lanes(const double (&v)[kLanes]) {
 // one of them and leaves the loops scalar on AVX2 (AVX-512 masks hid this).
 // The value is bitwise the same: in binary floating point with rounding to
 // nearest, sqrt(fl(s * s)) == s exactly.
-inline double pair_cube(double dx, double dy, double s) {
-  const double r2 = dx * dx + dy * dy;
-  const double q2 = std::max(r2, s * s);
+// (Also in float, for the tree's single-precision near field.)
+template <class Real>
+inline Real pair_cube(Real dx, Real dy, Real s) {
+  const Real r2 = dx * dx + dy * dy;
+  const Real q2 = std::max(r2, s * s);
   return q2 * std::sqrt(q2);
 }
 
