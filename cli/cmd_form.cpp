@@ -14,27 +14,86 @@
 
 namespace rubble::cli {
 
+namespace {
+
+// Writes `w` as an aggregate file (a record with one frame and the
+// checkpoint, with its structure in the metadata) and prints its summary.
+void write_aggregate(const World& w, RecordMeta meta, const std::string& out, bool force) {
+  // Structure of the result (paper checks: filling 0.75-0.79, Z > 3).
+  const StateView s = w.state();
+  const Units units = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant);
+  const StructureReport st = analyze_structure(
+      {s.x, s.y, s.radius, s.mass, s.inertia, s.omega, s.torque, w.contacts(), units}, {});
+  meta.units = units;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6f", st.filling_fraction);
+  meta.extra["filling_fraction"] = buf;
+  std::snprintf(buf, sizeof buf, "%.6f", st.coordination_no_rattlers);
+  meta.extra["coordination_no_rattlers"] = buf;
+  meta.extra["particle_order"] = "spatial";
+  std::vector<double> stress;
+  std::vector<std::int32_t> coordination;
+  frame_stress(w, stress, coordination);
+  RecordWriter rec(out, meta, w, {true, true, true}, force);
+  rec.append_frame(w, &stress, &coordination);
+  rec.write_checkpoint(w);
+  rec.close();
+
+  std::printf("aggregate: %s\n", out.c_str());
+  std::printf("  particles                 %d\n", w.size());
+  std::printf("  filling fraction          %.4f   (paper: 0.75-0.79)\n", st.filling_fraction);
+  std::printf("  coordination (no rattl.)  %.3f    (paper: slightly above 3)\n",
+              st.coordination_no_rattlers);
+  std::printf("  rattlers                  %d\n", st.rattlers);
+  std::printf("  l0 = %.4g m, t0 = %.4g s, v0 = %.4g m/s\n", units.l0, units.t0, units.v0);
+}
+
+// `rubble form --renumber IN -o OUT`: the particles of an existing aggregate
+// in spatial order (what a formation now does as its last step), the
+// metadata kept.
+void renumber_aggregate(const std::string& in, const std::string& out, bool force, int threads) {
+  const RecordReader reader(in);
+  RecordMeta meta = reader.meta();
+  meta.world = {};  // the writer stores the world's own definition
+  World w = reader.load_checkpoint(threads);
+  w = renumber_particles(w, spatial_order(w.state()));
+  w.reset_clock();
+  write_aggregate(w, meta, out, force);
+  std::printf("  renumbered in spatial order from %s\n", in.c_str());
+}
+
+}  // namespace
+
 void add_form_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "form", "Form an aggregate by gravitational collapse (nucleus + annulus, paper Sec. 3.1)");
   struct Options {
-    std::string scenario, out;
+    std::string scenario, out, renumber;
     bool force = false;
     int threads = 0;
   };
   auto opt = std::make_shared<Options>();
-  cmd->add_option("scenario", opt->scenario, "Scenario file with a [particles] distribution")
-      ->required();
+  cmd->add_option("scenario", opt->scenario, "Scenario file with a [particles] distribution");
   cmd->add_option("-o,--output", opt->out, "Aggregate file to write (.h5)")->required();
   cmd->add_flag("--force", opt->force, "Replace an existing output file");
   cmd->add_option("--threads", opt->threads, "Worker threads (default: all cores)");
+  cmd->add_option("--renumber", opt->renumber,
+                  "Instead of forming: write this aggregate (.h5) with its particles numbered "
+                  "in spatial order, as a formation numbers them");
   cmd->callback([opt] {
-    const Scenario sc = load_scenario(opt->scenario);
-    if (sc.particles.distribution.empty()) {
-      throw Error(opt->scenario + ": [particles] needs a distribution to form an aggregate");
+    if (opt->scenario.empty() == opt->renumber.empty()) {
+      throw Error("form: give a scenario to form an aggregate, or --renumber AGGREGATE.h5");
     }
     if (std::filesystem::exists(opt->out) && !opt->force) {
       throw Error(opt->out + ": exists; pass --force to replace it");
+    }
+    if (!opt->renumber.empty()) {
+      renumber_aggregate(opt->renumber, opt->out, opt->force, opt->threads);
+      return;
+    }
+    const Scenario sc = load_scenario(opt->scenario);
+    if (sc.particles.distribution.empty()) {
+      throw Error(opt->scenario + ": [particles] needs a distribution to form an aggregate");
     }
     const int threads = opt->threads > 0 ? opt->threads : 0;
     FormationReport report;
@@ -53,18 +112,11 @@ void add_form_command(CLI::App& app) {
     for (const std::string& l : report.log) std::printf("  %s\n", l.c_str());
     w.reset_clock();
 
-    // Structure of the result (paper checks: filling 0.75-0.79, Z > 3).
-    const StateView s = w.state();
-    const Units units = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant);
-    const StructureReport st = analyze_structure(
-        {s.x, s.y, s.radius, s.mass, s.inertia, s.omega, s.torque, w.contacts(), units}, {});
-
     RecordMeta meta;
     meta.scenario_name = sc.name;
     meta.scenario_text = sc.text;
     meta.scenario_path = sc.path;
     meta.seed = sc.seed;
-    meta.units = units;
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.3f", report.wall_seconds);
     meta.extra["formation_wall_seconds"] = buf;
@@ -72,25 +124,7 @@ void add_form_command(CLI::App& app) {
     meta.extra["formation_static"] = report.reached_static ? "1" : "0";
     std::snprintf(buf, sizeof buf, "%.3e", report.final_ke_ratio);
     meta.extra["formation_final_ke_ratio"] = buf;
-    std::snprintf(buf, sizeof buf, "%.6f", st.filling_fraction);
-    meta.extra["filling_fraction"] = buf;
-    std::snprintf(buf, sizeof buf, "%.6f", st.coordination_no_rattlers);
-    meta.extra["coordination_no_rattlers"] = buf;
-    std::vector<double> stress;
-    std::vector<std::int32_t> coordination;
-    frame_stress(w, stress, coordination);
-    RecordWriter rec(opt->out, meta, w, {true, true, true}, opt->force);
-    rec.append_frame(w, &stress, &coordination);
-    rec.write_checkpoint(w);
-    rec.close();
-
-    std::printf("aggregate: %s\n", opt->out.c_str());
-    std::printf("  particles                 %d\n", w.size());
-    std::printf("  filling fraction          %.4f   (paper: 0.75-0.79)\n", st.filling_fraction);
-    std::printf("  coordination (no rattl.)  %.3f    (paper: slightly above 3)\n",
-                st.coordination_no_rattlers);
-    std::printf("  rattlers                  %d\n", st.rattlers);
-    std::printf("  l0 = %.4g m, t0 = %.4g s, v0 = %.4g m/s\n", units.l0, units.t0, units.v0);
+    write_aggregate(w, meta, opt->out, opt->force);
     std::printf("  formation: %lld steps, %.4g s simulated, %.1f s wall\n",
                 static_cast<long long>(report.steps), report.sim_time, report.wall_seconds);
     std::printf("  static                    %s (KE/|U0| regained from rest without drag: %.2e)\n",

@@ -67,6 +67,7 @@ add_library(rubble_scenario STATIC
   src/scenario/distributions.cpp
   src/scenario/formation.cpp
   src/scenario/impact.cpp
+  src/scenario/renumber.cpp
   src/scenario/runner.cpp)
 target_include_directories(rubble_scenario PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>

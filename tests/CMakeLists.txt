@@ -63,6 +63,7 @@ add_dependencies(test_bad_input rubble)
 rubble_test(test_distributions)
 rubble_test(test_impact)
 rubble_test(test_formation)
+rubble_test(test_renumber)
 rubble_test(test_scenario)
 # Every `#pragma omp simd` loop of the hot kernels must be vectorised by the
 # compiler (a scalar fallback keeps the results and loses 2-3x, silently):

@@ -106,4 +106,31 @@ struct World::Impl {
   void resize_thread_buffers();
 };
 
+// Every per-particle array of the state, with its name and unit (the
+// checkpoint's datasets, in file order): what a checkpoint stores and what
+// renumbering the particles permutes (scenario/renumber.cpp).
+struct StateArray {
+  const char* name;
+  const char* unit;
+  std::vector<double> World::Impl::*member;
+};
+inline constexpr StateArray kStateArrays[] = {
+    {"x", "m", &World::Impl::x},
+    {"y", "m", &World::Impl::y},
+    {"vx", "m/s", &World::Impl::vx},
+    {"vy", "m/s", &World::Impl::vy},
+    {"angle", "rad", &World::Impl::angle},
+    {"omega", "rad/s", &World::Impl::omega},
+    {"radius", "m", &World::Impl::radius},
+    {"mass", "kg", &World::Impl::mass},
+    {"inv_mass", "1/kg", &World::Impl::inv_mass},
+    {"inertia", "kg m^2", &World::Impl::inertia},
+    {"inv_inertia", "1/(kg m^2)", &World::Impl::inv_inertia},
+    {"fx", "N", &World::Impl::fx},
+    {"fy", "N", &World::Impl::fy},
+    {"torque", "N m", &World::Impl::torque},
+    {"gax", "m/s^2", &World::Impl::gax},
+    {"gay", "m/s^2", &World::Impl::gay},
+};
+
 }  // namespace rubble

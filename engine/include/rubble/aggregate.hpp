@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,23 @@ struct FormationReport {
 // otherwise.
 World form_aggregate(const Scenario& scenario, int threads, FormationReport& report,
                      const std::function<void(const FormationStatus&)>& progress = {});
+
+// Particle ids in spatial (Morton, Z-order) order of their centres: order[k]
+// is the id that becomes k (ties keep id order). Neighbours then have nearby
+// ids, which is what the parallel step's contiguous id ranges want: on two
+// threads the contacts-only step of the 3000-particle aggregate is ~25%
+// faster than with ids in random order. form_aggregate() numbers its result
+// this way.
+std::vector<std::int32_t> spatial_order(const StateView& state);
+
+// A copy of `world` in which particle k is world's particle order[k]: every
+// per-particle array (the last forces and the gravity cache too), the
+// contacts with their spring history (members swapped where the order of a
+// pair flips), the clock and the counters. The copy is the same physical
+// state; its future steps sum forces in another order, so they match the
+// original's to rounding, not bit for bit. Throws rubble::Error unless
+// order is a permutation of 0..size()-1.
+World renumber_particles(const World& world, std::span<const std::int32_t> order);
 
 // Proposes dt = Hertz collision time of the lightest (smallest) pair at the
 // given speed divided by steps_per_collision (the stiffest-lightest pair

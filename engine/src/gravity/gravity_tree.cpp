@@ -18,7 +18,7 @@
 //   5. traversal per group of kGroup = 16 consecutive particles in Morton
 //      order: one walk of the tree builds the group's interaction lists
 //      (ids of accepted cells; index ranges of the particles of opened
-//      leaves), then the group's particles, 8 at a time in SIMD lanes, sum
+//      leaves), then the group's particles, 16 at a time in SIMD lanes, sum
 //      them in list order. A particle's result depends only on its group's
 //      lists, so it is identical for any thread count and schedule.
 // Both fields are summed in single precision (8 lanes per AVX2 register;
@@ -40,6 +40,7 @@
 #include <vector>
 
 #include "gravity/pair_kernel.hpp"
+#include "morton.hpp"
 #include "rubble/error.hpp"
 #include "rubble/gravity.hpp"
 
@@ -47,37 +48,13 @@ namespace rubble {
 
 namespace {
 
-constexpr int kKeyBits = 21;  // per axis: 42-bit Morton keys
-constexpr std::uint32_t kKeyMax = (1u << kKeyBits) - 1;
+constexpr int kKeyBits = morton::kBits;  // per axis: 42-bit Morton keys
+constexpr std::uint32_t kKeyMax = morton::kMax;
 constexpr int kRadixBits = 11;  // 4 passes cover the 42 key bits
 constexpr std::size_t kRadixSize = std::size_t{1} << kRadixBits;
 // A node splits at most once per Morton level, so the traversal stack never
 // holds more than 3 * kKeyBits + 1 entries.
 constexpr int kStackSize = 4 * kKeyBits + 4;
-
-// 2D Morton interleave of two 21-bit integers: x in the even bits, y in the
-// odd bits.
-std::uint64_t morton2(std::uint32_t ix, std::uint32_t iy) {
-  auto spread = [](std::uint32_t v) {
-    std::uint64_t x = v & 0x1fffffu;
-    x = (x | (x << 16)) & 0x0000ffff0000ffffULL;
-    x = (x | (x << 8)) & 0x00ff00ff00ff00ffULL;
-    x = (x | (x << 4)) & 0x0f0f0f0f0f0f0f0fULL;
-    x = (x | (x << 2)) & 0x3333333333333333ULL;
-    x = (x | (x << 1)) & 0x5555555555555555ULL;
-    return x;
-  };
-  return spread(ix) | (spread(iy) << 1);
-}
-
-// Quantises a coordinate to [0, kKeyMax]; the clamp also absorbs the
-// rounding at the upper edge of the box.
-std::uint32_t quantise(double v, double lo, double scale) {
-  const double q = (v - lo) * scale;
-  if (!(q > 0)) return 0;
-  if (q >= static_cast<double>(kKeyMax)) return kKeyMax;
-  return static_cast<std::uint32_t>(q);
-}
 
 // Multipole moments of a cell about its centre of mass c, in complex form
 // (w = x_k - c as the complex number w = wx + i wy):
@@ -170,11 +147,14 @@ struct FieldOf {
 constexpr FieldOf kTermFields[] = {{2, -1}, {3, -1},  {4, 5},   {6, 7},
                                    {8, 9},  {10, -1}, {11, 12}, {13, 14}};
 
-// Targets evaluated together: 8 floats, one AVX2 register of group
-// members, vectorised over the targets rather than over the sources, so the
+// Targets evaluated together: a whole group, 16 floats in two AVX2
+// registers, vectorised over the targets rather than over the sources, so the
 // interaction lists need no vector-friendly layout: a list is node ids (and
-// the particles of opened leaves, copied once per group as floats).
-constexpr std::size_t kChunk = 8;
+// the particles of opened leaves, copied once per group as floats). Each
+// source is then loaded once per group, and the two registers' chains
+// overlap: ~3% faster than 8 targets at a time (same results: each target's
+// sums are the same operations in the same order).
+constexpr std::size_t kChunk = 16;
 // Targets per group (one walk): kGroup consecutive particles of the
 // Morton order, not a tree leaf, so that every chunk but the last one is
 // full (leaves hold anything from 1 to leaf_size particles: a third of the
@@ -183,7 +163,7 @@ constexpr std::size_t kChunk = 8;
 // groups = leaves of <= 32 (2.4e-5, 3.1e-4): the larger box of a 16-run
 // makes the group criterion more conservative. 8 is faster still but less
 // accurate (2.9e-5, 4.1e-4).
-constexpr std::uint32_t kGroup = 2 * kChunk;
+constexpr std::uint32_t kGroup = 16;
 
 // Per-thread interaction lists of one group.
 struct Scratch {
@@ -449,7 +429,8 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
   const auto count = static_cast<long>(n);
   for (long li = 0; li < count; ++li) {
     const auto i = static_cast<std::size_t>(li);
-    keys[i] = morton2(quantise(in.x[i], key_x0, key_scale), quantise(in.y[i], key_y0, key_scale));
+    keys[i] = morton::interleave(morton::quantise(in.x[i], key_x0, key_scale),
+                                 morton::quantise(in.y[i], key_y0, key_scale));
     order[i] = static_cast<std::uint32_t>(i);
   }
   {

@@ -25,31 +25,8 @@ namespace rubble::io {
 
 namespace {
 
-// The per-particle arrays of a checkpoint, name and unit, in file order.
-struct ArrayRef {
-  const char* name;
-  const char* unit;
-  std::vector<double> World::Impl::*member;
-};
-
-constexpr ArrayRef kArrays[] = {
-    {"x", "m", &World::Impl::x},
-    {"y", "m", &World::Impl::y},
-    {"vx", "m/s", &World::Impl::vx},
-    {"vy", "m/s", &World::Impl::vy},
-    {"angle", "rad", &World::Impl::angle},
-    {"omega", "rad/s", &World::Impl::omega},
-    {"radius", "m", &World::Impl::radius},
-    {"mass", "kg", &World::Impl::mass},
-    {"inv_mass", "1/kg", &World::Impl::inv_mass},
-    {"inertia", "kg m^2", &World::Impl::inertia},
-    {"inv_inertia", "1/(kg m^2)", &World::Impl::inv_inertia},
-    {"fx", "N", &World::Impl::fx},
-    {"fy", "N", &World::Impl::fy},
-    {"torque", "N m", &World::Impl::torque},
-    {"gax", "m/s^2", &World::Impl::gax},
-    {"gay", "m/s^2", &World::Impl::gay},
-};
+// The per-particle arrays, in file order: kStateArrays (world_impl.hpp).
+constexpr const auto& kArrays = kStateArrays;
 
 // Counters, by attribute name.
 struct CounterRef {
@@ -106,7 +83,7 @@ void write_checkpoint_group(hid_t file, const std::string& name, const World& wo
   for (const CounterRef& c : kCounters) h5::write_attr(g, c.name, s.counters.*c.member, w);
 
   const auto n = static_cast<std::size_t>(s.n);
-  for (const ArrayRef& a : kArrays) {
+  for (const StateArray& a : kArrays) {
     const std::string path = name + "/" + a.name;
     h5::write_array<double>(file, path, std::span<const double>((s.*a.member).data(), n), w);
     h5::write_unit(file, path, a.unit, w);
@@ -127,7 +104,7 @@ World read_checkpoint_group(hid_t file, const std::string& name, int threads, co
   // Read everything before building the world, so a damaged file fails
   // with the file's name rather than half-way through.
   std::vector<std::vector<double>> arrays;
-  for (const ArrayRef& a : kArrays) {
+  for (const StateArray& a : kArrays) {
     arrays.push_back(h5::read_array<double>(file, name + "/" + a.name, n, w, kCheckpointHint));
   }
   std::vector<Contact> contacts = h5::read_contacts(file, name + "/contacts", w, kCheckpointHint);

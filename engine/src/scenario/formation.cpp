@@ -509,7 +509,9 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
   report.sim_time = w.time();
   report.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return w;
+  // The particles were placed at random: number them in space, so that
+  // every later run's parallel loops find neighbours in nearby ids.
+  return renumber_particles(w, spatial_order(w.state()));
 }
 
 }  // namespace rubble

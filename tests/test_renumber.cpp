@@ -1,0 +1,171 @@
+// test_renumber.cpp — spatial_order and renumber_particles
+// (rubble/aggregate.hpp): the renumbered world is the same state under new
+// ids (every array permuted bit for bit, contacts remapped with their spring
+// history), it evolves like the original to rounding, and the spatial order
+// puts neighbours at nearby ids.
+//
+// The shipped 500-particle aggregate is used: a formed packing whose contacts
+// carry loaded tangential and rolling springs, so a history remapped with
+// the wrong sign would change the next step's forces by their own size.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "rubble/aggregate.hpp"
+#include "rubble/error.hpp"
+#include "rubble/record.hpp"
+#include "rubble/world.hpp"
+
+namespace rubble {
+namespace {
+
+const std::string kAggregate = RUBBLE_SOURCE_DIR "/scenarios/aggregates/bidisperse_500.h5";
+
+// The order that reverses the ids: every pair flips its members.
+std::vector<std::int32_t> reversed(int n) {
+  std::vector<std::int32_t> order(static_cast<std::size_t>(n));
+  std::iota(order.rbegin(), order.rend(), 0);
+  return order;
+}
+
+double mean_id_gap(const World& w) {
+  double sum = 0;
+  for (const Contact& c : w.contacts()) sum += c.j - c.i;
+  return w.contacts().empty() ? 0.0 : sum / static_cast<double>(w.contacts().size());
+}
+
+// The contact of the new world between the images of old particles a, b.
+const Contact* find_contact(const World& w, std::int32_t a, std::int32_t b) {
+  const std::int32_t i = std::min(a, b), j = std::max(a, b);
+  for (const Contact& c : w.contacts()) {
+    if (c.i == i && c.j == j) return &c;
+  }
+  return nullptr;
+}
+
+TEST(Renumber, TheIdentityGivesTheSameBits) {
+  const World w = load_checkpoint(kAggregate, 1);
+  std::vector<std::int32_t> identity(static_cast<std::size_t>(w.size()));
+  std::iota(identity.begin(), identity.end(), 0);
+  EXPECT_EQ(renumber_particles(w, identity).state_hash(), w.state_hash());
+}
+
+TEST(Renumber, PermutesEveryArrayAndRemapsTheContacts) {
+  const World w = load_checkpoint(kAggregate, 1);
+  ASSERT_GT(w.contacts().size(), 500u);
+  const std::vector<std::int32_t> order = reversed(w.size());
+  const World r = renumber_particles(w, order);
+  ASSERT_EQ(r.size(), w.size());
+  const StateView a = w.state(), b = r.state();
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const auto o = static_cast<std::size_t>(order[k]);
+    ASSERT_EQ(b.x[k], a.x[o]);
+    ASSERT_EQ(b.vy[k], a.vy[o]);
+    ASSERT_EQ(b.omega[k], a.omega[o]);
+    ASSERT_EQ(b.mass[k], a.mass[o]);
+    ASSERT_EQ(b.fx[k], a.fx[o]);
+    ASSERT_EQ(b.torque[k], a.torque[o]);
+  }
+  EXPECT_EQ(r.step_count(), w.step_count());
+  EXPECT_EQ(r.time(), w.time());
+  ASSERT_EQ(r.contacts().size(), w.contacts().size());
+  EXPECT_TRUE(std::is_sorted(
+      r.contacts().begin(), r.contacts().end(),
+      [](const Contact& p, const Contact& q) { return p.i != q.i ? p.i < q.i : p.j < q.j; }));
+  // Reversed ids: old (i, j) is new (n-1-j, n-1-i), members swapped.
+  const int n = w.size();
+  int loaded_rolling = 0;
+  for (const Contact& c : w.contacts()) {
+    const Contact* d = find_contact(r, n - 1 - c.i, n - 1 - c.j);
+    ASSERT_NE(d, nullptr);
+    EXPECT_EQ(d->nx, -c.nx);
+    EXPECT_EQ(d->ny, -c.ny);
+    EXPECT_EQ(d->overlap, c.overlap);
+    EXPECT_EQ(d->fn, c.fn);
+    EXPECT_EQ(d->ft, c.ft);
+    EXPECT_EQ(d->delta_s, c.delta_s);
+    EXPECT_EQ(d->mr, -c.mr);
+    EXPECT_EQ(d->delta_r, -c.delta_r);
+    loaded_rolling += c.delta_r != 0 ? 1 : 0;
+  }
+  EXPECT_GT(loaded_rolling, 100);  // the springs are loaded: the signs matter
+}
+
+// After an impact, the renumbered world's trajectory is the original's,
+// mapped by the permutation, up to the rounding of another summation order.
+// A history remapped wrongly (sign of delta_s or delta_r, a lost spring)
+// changes the first step's contact forces by their own size; rounding
+// differences start at 1e-16 and grow, but stay below 1e-9 of the force
+// scale within 50 steps.
+TEST(Renumber, TheRenumberedWorldEvolvesLikeTheOriginal) {
+  World w = load_checkpoint(kAggregate, 1);
+  const std::vector<std::int32_t> order = reversed(w.size());
+  World r = renumber_particles(w, order);
+  const int n = w.size();
+  const int target = 0;  // any particle; struck in both worlds
+  w.set_velocity(target, 0.3, -0.2);
+  r.set_velocity(n - 1 - target, 0.3, -0.2);
+  double f_scale = 0;
+  for (int s = 0; s < 50; ++s) {
+    w.step();
+    r.step();
+    if (s == 0) {
+      for (const Contact& c : w.contacts()) f_scale = std::max(f_scale, c.fn);
+      ASSERT_GT(f_scale, 0);
+    }
+    ASSERT_EQ(r.contacts().size(), w.contacts().size()) << "step " << s;
+    for (const Contact& c : w.contacts()) {
+      const Contact* d = find_contact(r, n - 1 - c.i, n - 1 - c.j);
+      ASSERT_NE(d, nullptr) << "step " << s;
+      ASSERT_NEAR(d->fn, c.fn, 1e-9 * f_scale) << "step " << s;
+      ASSERT_NEAR(d->ft, c.ft, 1e-9 * f_scale) << "step " << s;
+      ASSERT_NEAR(d->mr, -c.mr, 1e-9 * f_scale * 10.0) << "step " << s;  // torque: x r ~ 10 m
+    }
+  }
+  const StateView a = w.state(), b = r.state();
+  for (int k = 0; k < n; ++k) {
+    const auto o = static_cast<std::size_t>(n - 1 - k);
+    ASSERT_NEAR(b.x[static_cast<std::size_t>(k)], a.x[o], 1e-9);
+    ASSERT_NEAR(b.vx[static_cast<std::size_t>(k)], a.vx[o], 1e-12);
+  }
+}
+
+// Neighbours get nearby ids: the mean id gap of the contacts drops from
+// ~N/3 (random ids: 500/3) to a few rows of the Morton curve.
+TEST(Renumber, SpatialOrderPutsNeighboursAtNearbyIds) {
+  const World w = load_checkpoint(kAggregate, 1);
+  const World shuffled = [&] {
+    // A seeded random order, whatever the shipped file's numbering.
+    std::vector<std::int32_t> order(static_cast<std::size_t>(w.size()));
+    std::iota(order.begin(), order.end(), 0);
+    Random rng(7);
+    for (std::size_t k = order.size(); k > 1; --k) {
+      std::swap(order[k - 1], order[static_cast<std::size_t>(rng.next_u64() % k)]);
+    }
+    return renumber_particles(w, order);
+  }();
+  EXPECT_GT(mean_id_gap(shuffled), 120);
+  const World spatial = renumber_particles(shuffled, spatial_order(shuffled.state()));
+  EXPECT_LT(mean_id_gap(spatial), 30);
+  // Already spatial: the order is the identity.
+  const std::vector<std::int32_t> again = spatial_order(spatial.state());
+  for (std::size_t k = 0; k < again.size(); ++k) ASSERT_EQ(again[k], static_cast<std::int32_t>(k));
+}
+
+TEST(Renumber, RefusesAnOrderThatIsNotAPermutation) {
+  const World w = load_checkpoint(kAggregate, 1);
+  std::vector<std::int32_t> order = reversed(w.size());
+  EXPECT_THROW(renumber_particles(w, std::span(order).first(order.size() - 1)), Error);
+  order[3] = order[4];
+  EXPECT_THROW(renumber_particles(w, order), Error);
+  order[3] = -1;
+  EXPECT_THROW(renumber_particles(w, order), Error);
+}
+
+}  // namespace
+}  // namespace rubble
