@@ -100,6 +100,12 @@ void check_ends_with_the_true_parameters(const Formed& formed) {
   const StateView s = w.state();
   EXPECT_EQ(std::count(s.radius.begin(), s.radius.end(), 2.5), kCount / 2);
   EXPECT_EQ(std::count(s.radius.begin(), s.radius.end(), 5.0), kCount / 2);
+  // Numbered in space (spatial_order, as the last step): the order of the
+  // handed-back world is already the spatial one.
+  const std::vector<std::int32_t> order = spatial_order(s);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    EXPECT_EQ(order[k], static_cast<std::int32_t>(k)) << "position " << k;
+  }
 }
 
 void check_no_deep_overlaps_no_escaped_particles(const Formed& formed) {
