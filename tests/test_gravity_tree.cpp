@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -118,6 +119,60 @@ TEST(GravityTree, BitwiseIdenticalForOneAndTwoThreadsAndRepeatedCalls) {
     EXPECT_EQ(std::memcmp(ay1.data(), ay2.data(), n * sizeof(double)), 0) << order;
     EXPECT_EQ(std::memcmp(ax1.data(), ax3.data(), n * sizeof(double)), 0) << order;
     EXPECT_EQ(std::memcmp(ay1.data(), ay3.data(), n * sizeof(double)), 0) << order;
+  }
+}
+
+// The sort order is the one by (Morton key, index) whichever way it is
+// found: an insertion sort from the previous call's order (within a run the
+// particles move little, so it is nearly sorted), or the radix sort (a
+// fresh tree, or a previous order too far off). A is the aggregate with
+// particle k put 2 mm (8 Morton cells) beside particle m = n - 1 - k for a
+// few k; B is A with those k moved onto their m (equal keys: index order
+// decides, k first, although A's order had m first) and every other
+// particle moved by up to 1 mm. The tree that saw A first sorts B from A's
+// order, the one that saw the mirrored aggregate first exceeds the
+// insertion budget and radix-sorts: both must match a fresh tree bit for
+// bit.
+TEST(GravityTree, TheSortOrderDoesNotDependOnThePreviousCall) {
+  const auto& a = aggregate3000();
+  const std::size_t n = a.x.size();
+  std::vector<double> ax_a = a.x, ay_a = a.y, cx(n), cy(n);
+  std::vector<std::size_t> moved;
+  for (std::size_t k = 100; k < 1500; k += 37) moved.push_back(k);
+  for (std::size_t k : moved) {
+    ax_a[k] = a.x[n - 1 - k] + 2e-3;
+    ay_a[k] = a.y[n - 1 - k];
+  }
+  std::vector<double> bx = ax_a, by = ay_a;
+  std::uint64_t state = 3;
+  auto uniform = [&state] {  // splitmix64, in [0, 1)
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    bx[k] += 2e-3 * (uniform() - 0.5);
+    by[k] += 2e-3 * (uniform() - 0.5);
+    cx[k] = -a.x[k];
+    cy[k] = -a.y[k];
+  }
+  for (std::size_t k : moved) {
+    bx[k] = bx[n - 1 - k];
+    by[k] = by[n - 1 - k];
+  }
+  const rubble::GravityInput in_a{ax_a, ay_a, a.mass, a.radius, kG};
+  const rubble::GravityInput in_b{bx, by, a.mass, a.radius, kG};
+  const rubble::GravityInput in_c{cx, cy, a.mass, a.radius, kG};
+  std::vector<double> ax(n), ay(n), rx(n), ry(n);
+  rubble::GravityTree fresh;
+  fresh.accelerations(in_b, 0.5, rx, ry, 1);
+  for (const rubble::GravityInput* before : {&in_a, &in_c}) {
+    rubble::GravityTree tree;
+    tree.accelerations(*before, 0.5, ax, ay, 1);
+    tree.accelerations(in_b, 0.5, ax, ay, 2);
+    EXPECT_EQ(std::memcmp(ax.data(), rx.data(), n * sizeof(double)), 0);
+    EXPECT_EQ(std::memcmp(ay.data(), ry.data(), n * sizeof(double)), 0);
   }
 }
 

@@ -3,9 +3,11 @@
 // Each call rebuilds the tree from scratch (for N = 3000 this costs ~10% of
 // the call) in five stages, all inside one OpenMP parallel region:
 //   1. bounding box and 42-bit Morton keys of the particle centres;
-//   2. stable LSD radix sort of the keys, starting from index order, so
-//      equal keys keep their index order: the order is a pure function of
-//      the positions (no hashing, no pointer order, no thread dependence);
+//   2. the particles sorted by (key, index): equal keys keep their index
+//      order, so the order is a pure function of the positions (no hashing,
+//      no pointer order, no thread dependence), whichever sort finds it
+//      (an insertion sort from the previous call's order, which is nearly
+//      sorted within a run, or a radix sort);
 //   3. particle data gathered in that order (structure of arrays);
 //   4. recursive build: a node splits at the first Morton level at which its
 //      keys differ (chains of single-child cells are skipped, so there are at
@@ -353,8 +355,10 @@ struct GravityTree::Impl {
   GravityTreeStats stats;
 
   // Sort buffers (capacity).
-  std::vector<std::uint64_t> keys, keys_tmp;
+  std::vector<std::uint64_t> particle_key;    // by particle index
+  std::vector<std::uint64_t> keys, keys_tmp;  // in sorted order
   std::vector<std::uint32_t> order, order_tmp;
+  std::size_t sorted_n = 0;           // particles `order` sorts (0: none yet)
   std::vector<std::uint32_t> counts;  // (kRadixSize)
   // Particles in sorted order (capacity + kChunk: a group's last chunk of
   // targets may read past the end; those lanes are never stored).
@@ -378,7 +382,7 @@ struct GravityTree::Impl {
   void reserve(std::size_t n) {
     if (n <= capacity) return;
     capacity = n;
-    for (auto* v : {&keys, &keys_tmp}) v->resize(n);
+    for (auto* v : {&particle_key, &keys, &keys_tmp}) v->resize(n);
     for (auto* v : {&order, &order_tmp}) v->resize(n);
     counts.resize(kRadixSize);
     for (auto* v : {&sx, &sy, &sm, &sr}) v->assign(n + kChunk, 0.0);
@@ -396,6 +400,8 @@ struct GravityTree::Impl {
   }
 
   void sort(const GravityInput& in, std::size_t n);
+  bool insertion_sort(std::size_t n);
+  void radix_sort(std::size_t n);
   void build(std::uint32_t node, std::uint32_t begin, std::uint32_t end, double theta,
              std::uint32_t region);
   void compact();
@@ -427,36 +433,18 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
     key_y0 = ymin;
   }
   const auto count = static_cast<long>(n);
-  for (long li = 0; li < count; ++li) {
-    const auto i = static_cast<std::size_t>(li);
-    keys[i] = morton::interleave(morton::quantise(in.x[i], key_x0, key_scale),
-                                 morton::quantise(in.y[i], key_y0, key_scale));
-    order[i] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < n; ++i) {
+    particle_key[i] = morton::interleave(morton::quantise(in.x[i], key_x0, key_scale),
+                                         morton::quantise(in.y[i], key_y0, key_scale));
   }
-  {
-    // LSD radix sort, kRadixBits per pass; passes whose digit is the same for
-    // every key are skipped. Each pass is stable, so ties stay in index order.
-    std::uint64_t all_or = 0, all_and = ~std::uint64_t{0};
-    for (std::size_t i = 0; i < n; ++i) {
-      all_or |= keys[i];
-      all_and &= keys[i];
-    }
-    for (int shift = 0; shift < 2 * kKeyBits; shift += kRadixBits) {
-      const std::uint64_t mask = (kRadixSize - 1) << shift;
-      if (((all_or ^ all_and) & mask) == 0) continue;
-      std::fill(counts.begin(), counts.end(), 0u);
-      for (std::size_t i = 0; i < n; ++i) ++counts[(keys[i] >> shift) & (kRadixSize - 1)];
-      std::uint32_t sum = 0;
-      for (auto& c : counts) sum += std::exchange(c, sum);
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t slot = counts[(keys[i] >> shift) & (kRadixSize - 1)]++;
-        keys_tmp[slot] = keys[i];
-        order_tmp[slot] = order[i];
-      }
-      keys.swap(keys_tmp);
-      order.swap(order_tmp);
-    }
-  }
+  // The order is the unique one sorted by (key, index), however it is
+  // found. Between two calls of a run the particles move by a tiny fraction
+  // of their size, so the previous call's order is nearly sorted and an
+  // insertion sort from it costs ~N; a shuffle beyond the budget (an
+  // aggregate in pieces, other particles) falls back to the radix sort.
+  if (!(sorted_n == n && insertion_sort(n))) radix_sort(n);
+  sorted_n = n;
+  for (std::size_t k = 0; k < n; ++k) keys[k] = particle_key[order[k]];
   for (long lk = 0; lk < count; ++lk) {
     const auto k = static_cast<std::size_t>(lk);
     const std::uint32_t i = order[k];
@@ -466,6 +454,60 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
     sr[k] = in.radius[i];
     smf[k] = static_cast<float>(in.mass[i]);
     srf[k] = static_cast<float>(in.radius[i]);
+  }
+}
+
+// Sorts `order` (the previous call's order, a permutation of 0..n-1) by
+// (key, index) in place; false, with `order` in any state, when that takes
+// more than kInsertionBudget * n moves.
+bool GravityTree::Impl::insertion_sort(std::size_t n) {
+  constexpr std::size_t kInsertionBudget = 2;
+  const std::uint64_t* key = particle_key.data();
+  std::uint32_t* o = order.data();
+  std::size_t moves = 0;
+  const std::size_t budget = kInsertionBudget * n;
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::uint32_t v = o[k];
+    const std::uint64_t kv = key[v];
+    std::size_t j = k;
+    // Shift the larger ones (key, then index) up by one.
+    while (j > 0 && (key[o[j - 1]] > kv || (key[o[j - 1]] == kv && o[j - 1] > v))) {
+      o[j] = o[j - 1];
+      --j;
+      if (++moves > budget) return false;
+    }
+    o[j] = v;
+  }
+  return true;
+}
+
+// Stable LSD radix sort of the keys, kRadixBits per pass, starting from
+// index order (so ties stay in index order); passes whose digit is the same
+// for every key are skipped.
+void GravityTree::Impl::radix_sort(std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    keys[i] = particle_key[i];
+    order[i] = static_cast<std::uint32_t>(i);
+  }
+  std::uint64_t all_or = 0, all_and = ~std::uint64_t{0};
+  for (std::size_t i = 0; i < n; ++i) {
+    all_or |= keys[i];
+    all_and &= keys[i];
+  }
+  for (int shift = 0; shift < 2 * kKeyBits; shift += kRadixBits) {
+    const std::uint64_t mask = (kRadixSize - 1) << shift;
+    if (((all_or ^ all_and) & mask) == 0) continue;
+    std::fill(counts.begin(), counts.end(), 0u);
+    for (std::size_t i = 0; i < n; ++i) ++counts[(keys[i] >> shift) & (kRadixSize - 1)];
+    std::uint32_t sum = 0;
+    for (auto& c : counts) sum += std::exchange(c, sum);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t slot = counts[(keys[i] >> shift) & (kRadixSize - 1)]++;
+      keys_tmp[slot] = keys[i];
+      order_tmp[slot] = order[i];
+    }
+    keys.swap(keys_tmp);
+    order.swap(order_tmp);
   }
 }
 
