@@ -198,43 +198,59 @@ struct Scratch {
 // float's range cannot overflow for any geometry (tiny high moments may
 // flush to zero, where they are negligible). Order 2 is the classic
 // monopole + quadrupole.
+// a * b + c for the float fields, fused (one rounding) where the CPU has
+// FMA: -ffp-contract=off (CMakeLists.txt) keeps the compiler from fusing
+// anything itself, and std::fma is exactly specified, so the bits are the
+// same on every CPU with FMA and for any thread count; a build for a CPU
+// without it (RUBBLE_NATIVE=OFF on x86-64) rounds twice: as accurate, other
+// bits. Measured: a tree call ~3% faster (N = 3000, one thread).
+inline float fmadd(float a, float b, float c) {
+#ifdef __FMA__
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+
 template <int Order>
 inline void cell_term(const float* f, float zx, float zy, float ri, float& ax, float& ay) {
   const float ux = zx * ri, uy = zy * ri;
-  const float u2x = ux * ux - uy * uy, u2y = 2 * ux * uy;
+  const float u2x = fmadd(ux, ux, -uy * uy), u2y = 2 * ux * uy;
   const float r20 = f[4], i20 = f[5];
   // Degree 2: A22 = mu_20, T.
-  const float g22 = r20 * u2x + i20 * u2y;
-  const float c2 = 0.75f * f[3] + 3.75f * g22;
-  float bx = 1.5f * (r20 * ux + i20 * uy) - c2 * ux;
-  float by = 1.5f * (i20 * ux - r20 * uy) - c2 * uy;
+  const float g22 = fmadd(r20, u2x, i20 * u2y);
+  const float c2 = fmadd(3.75f, g22, 0.75f * f[3]);
+  float bx = fmadd(-c2, ux, 1.5f * fmadd(r20, ux, i20 * uy));
+  float by = fmadd(-c2, uy, 1.5f * fmadd(i20, ux, -r20 * uy));
   if constexpr (Order >= 3) {
     // Degree 3: A31 = mu_21, A33 = mu_30.
     const float r21 = f[6], i21 = f[7], r30 = f[8], i30 = f[9];
-    const float u3x = u2x * ux - u2y * uy, u3y = u2x * uy + u2y * ux;
-    const float g31 = r21 * ux + i21 * uy;
-    const float g33 = r30 * u3x + i30 * u3y;
-    const float c3 = 1.875f * g31 + 4.375f * g33;
-    float dx = 0.375f * r21 + 1.875f * (r30 * u2x + i30 * u2y) - c3 * ux;
-    float dy = 0.375f * i21 + 1.875f * (i30 * u2x - r30 * u2y) - c3 * uy;
+    const float u3x = fmadd(u2x, ux, -u2y * uy), u3y = fmadd(u2x, uy, u2y * ux);
+    const float g31 = fmadd(r21, ux, i21 * uy);
+    const float g33 = fmadd(r30, u3x, i30 * u3y);
+    const float c3 = fmadd(1.875f, g31, 4.375f * g33);
+    float dx = fmadd(-c3, ux, fmadd(0.375f, r21, 1.875f * fmadd(r30, u2x, i30 * u2y)));
+    float dy = fmadd(-c3, uy, fmadd(0.375f, i21, 1.875f * fmadd(i30, u2x, -r30 * u2y)));
     if constexpr (Order >= 4) {
       // Degree 4: A40 = mu_22, A42 = mu_31, A44 = mu_40.
       const float m22 = f[10], r31 = f[11], i31 = f[12], r40 = f[13], i40 = f[14];
-      const float u4x = u3x * ux - u3y * uy, u4y = u3x * uy + u3y * ux;
-      const float g42 = r31 * u2x + i31 * u2y;
-      const float g44 = r40 * u4x + i40 * u4y;
-      const float c4 = 0.703125f * m22 + 2.1875f * g42 + 4.921875f * g44;
-      const float ex = 0.625f * (r31 * ux + i31 * uy) + 2.1875f * (r40 * u3x + i40 * u3y) - c4 * ux;
-      const float ey = 0.625f * (i31 * ux - r31 * uy) + 2.1875f * (i40 * u3x - r40 * u3y) - c4 * uy;
-      dx += ri * ex;
-      dy += ri * ey;
+      const float u4x = fmadd(u3x, ux, -u3y * uy), u4y = fmadd(u3x, uy, u3y * ux);
+      const float g42 = fmadd(r31, u2x, i31 * u2y);
+      const float g44 = fmadd(r40, u4x, i40 * u4y);
+      const float c4 = fmadd(0.703125f, m22, fmadd(2.1875f, g42, 4.921875f * g44));
+      const float ex = fmadd(
+          -c4, ux, fmadd(0.625f, fmadd(r31, ux, i31 * uy), 2.1875f * fmadd(r40, u3x, i40 * u3y)));
+      const float ey = fmadd(
+          -c4, uy, fmadd(0.625f, fmadd(i31, ux, -r31 * uy), 2.1875f * fmadd(i40, u3x, -r40 * u3y)));
+      dx = fmadd(ri, ex, dx);
+      dy = fmadd(ri, ey, dy);
     }
-    bx += ri * dx;
-    by += ri * dy;
+    bx = fmadd(ri, dx, bx);
+    by = fmadd(ri, dy, by);
   }
   const float i2 = ri * ri;
-  ax += i2 * (i2 * bx - f[2] * ux);
-  ay += i2 * (i2 * by - f[2] * uy);
+  ax = fmadd(i2, fmadd(i2, bx, -f[2] * ux), ax);
+  ay = fmadd(i2, fmadd(i2, by, -f[2] * uy), ay);
 }
 
 // Acceleration of the accepted cells at kChunk targets (offsets tx, ty from
@@ -331,8 +347,8 @@ void accumulate_near(const float* tx, const float* ty, const float* tr, const Sc
       for (std::size_t k = 0; k < kChunk; ++k) {
         const float dx = xj - tx[k], dy = yj - ty[k];
         const float f = mj / gravity_detail::pair_cube(dx, dy, tr[k] + rj);
-        sx[k] += f * dx;
-        sy[k] += f * dy;
+        sx[k] = fmadd(f, dx, sx[k]);
+        sy[k] = fmadd(f, dy, sy[k]);
       }
     }
     for (std::size_t k = 0; k < kChunk; ++k) {
