@@ -148,6 +148,11 @@ struct FieldOf {
 };
 constexpr FieldOf kTermFields[] = {{2, -1}, {3, -1},  {4, 5},   {6, 7},
                                    {8, 9},  {10, -1}, {11, 12}, {13, 14}};
+// The factor each term's moment is stored with: a constant of cell_term()
+// folded into the record, so that no lane multiplies by it (the far field
+// is bound by its multiplies: AVX2 has two multiply/FMA ports). All are
+// exact in binary (3/2, 15/8, 35/16): the record rounds once, as before.
+constexpr double kTermScale[] = {1, 1, 1.5, 1.875, 1.875, 1, 1, 2.1875};
 
 // Targets evaluated together: a whole group, 16 floats in two AVX2
 // registers, vectorised over the targets rather than over the sources, so the
@@ -214,34 +219,37 @@ inline float fmadd(float a, float b, float c) {
 
 template <int Order>
 inline void cell_term(const float* f, float zx, float zy, float ri, float& ax, float& ay) {
+  // The record holds 3/2 A22, 15/8 A31, 15/8 A33 and 35/16 A44
+  // (kTermScale): the brackets below are the formulas above with those
+  // factors taken out (4.375 = 7/3 x 15/8, 4.921875 = 9/4 x 35/16).
   const float ux = zx * ri, uy = zy * ri;
-  const float u2x = fmadd(ux, ux, -uy * uy), u2y = 2 * ux * uy;
+  const float u2x = fmadd(ux, ux, -uy * uy), u2y = (ux + ux) * uy;
   const float r20 = f[4], i20 = f[5];
-  // Degree 2: A22 = mu_20, T.
+  // Degree 2: A22 = mu_20 (x 3/2), T.
   const float g22 = fmadd(r20, u2x, i20 * u2y);
-  const float c2 = fmadd(3.75f, g22, 0.75f * f[3]);
-  float bx = fmadd(-c2, ux, 1.5f * fmadd(r20, ux, i20 * uy));
-  float by = fmadd(-c2, uy, 1.5f * fmadd(i20, ux, -r20 * uy));
+  const float c2 = fmadd(2.5f, g22, 0.75f * f[3]);
+  float bx = fmadd(-c2, ux, fmadd(r20, ux, i20 * uy));
+  float by = fmadd(-c2, uy, fmadd(i20, ux, -r20 * uy));
   if constexpr (Order >= 3) {
-    // Degree 3: A31 = mu_21, A33 = mu_30.
+    // Degree 3: A31 = mu_21, A33 = mu_30 (both x 15/8).
     const float r21 = f[6], i21 = f[7], r30 = f[8], i30 = f[9];
     const float u3x = fmadd(u2x, ux, -u2y * uy), u3y = fmadd(u2x, uy, u2y * ux);
     const float g31 = fmadd(r21, ux, i21 * uy);
     const float g33 = fmadd(r30, u3x, i30 * u3y);
-    const float c3 = fmadd(1.875f, g31, 4.375f * g33);
-    float dx = fmadd(-c3, ux, fmadd(0.375f, r21, 1.875f * fmadd(r30, u2x, i30 * u2y)));
-    float dy = fmadd(-c3, uy, fmadd(0.375f, i21, 1.875f * fmadd(i30, u2x, -r30 * u2y)));
+    const float c3 = fmadd(7.0f / 3.0f, g33, g31);
+    float dx = fmadd(-c3, ux, fmadd(0.2f, r21, fmadd(r30, u2x, i30 * u2y)));
+    float dy = fmadd(-c3, uy, fmadd(0.2f, i21, fmadd(i30, u2x, -r30 * u2y)));
     if constexpr (Order >= 4) {
-      // Degree 4: A40 = mu_22, A42 = mu_31, A44 = mu_40.
+      // Degree 4: A40 = mu_22, A42 = mu_31, A44 = mu_40 (x 35/16).
       const float m22 = f[10], r31 = f[11], i31 = f[12], r40 = f[13], i40 = f[14];
       const float u4x = fmadd(u3x, ux, -u3y * uy), u4y = fmadd(u3x, uy, u3y * ux);
       const float g42 = fmadd(r31, u2x, i31 * u2y);
       const float g44 = fmadd(r40, u4x, i40 * u4y);
-      const float c4 = fmadd(0.703125f, m22, fmadd(2.1875f, g42, 4.921875f * g44));
-      const float ex = fmadd(
-          -c4, ux, fmadd(0.625f, fmadd(r31, ux, i31 * uy), 2.1875f * fmadd(r40, u3x, i40 * u3y)));
-      const float ey = fmadd(
-          -c4, uy, fmadd(0.625f, fmadd(i31, ux, -r31 * uy), 2.1875f * fmadd(i40, u3x, -r40 * u3y)));
+      const float c4 = fmadd(2.25f, g44, fmadd(2.1875f, g42, 0.703125f * m22));
+      const float ex =
+          fmadd(-c4, ux, fmadd(0.625f, fmadd(r31, ux, i31 * uy), fmadd(r40, u3x, i40 * u3y)));
+      const float ey =
+          fmadd(-c4, uy, fmadd(0.625f, fmadd(i31, ux, -r31 * uy), fmadd(i40, u3x, -r40 * u3y)));
       dx = fmadd(ri, ex, dx);
       dy = fmadd(ri, ey, dy);
     }
@@ -731,7 +739,7 @@ void GravityTree::Impl::compact() {
     for (int f = 0; f < 8; ++f) {
       const Complex& mu = nd.mu[kTerms[f].moment];
       // A_nk = mu_((n+k)/2, (n-k)/2) has the dimension of mass * length^n.
-      const double unit = mass_unit * std::pow(lambda, kTerms[f].n);
+      const double unit = mass_unit * std::pow(lambda, kTerms[f].n) / kTermScale[f];
       r[kTermFields[f].re] = static_cast<float>(mu.re / unit);
       if (kTermFields[f].im >= 0) r[kTermFields[f].im] = static_cast<float>(mu.im / unit);
     }
