@@ -64,6 +64,7 @@ rubble_test(test_distributions)
 rubble_test(test_impact)
 rubble_test(test_formation)
 rubble_test(test_renumber)
+add_dependencies(test_renumber rubble)
 rubble_test(test_scenario)
 # Every `#pragma omp simd` loop of the hot kernels must be vectorised by the
 # compiler (a scalar fallback keeps the results and loses 2-3x, silently):

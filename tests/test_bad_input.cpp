@@ -4,15 +4,13 @@
 // (parse_scenario, load_scenario, RecordReader, load_checkpoint,
 // run_scenario) and through the `rubble` binary.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
+#include "cli_util.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/runner.hpp"
@@ -203,23 +201,6 @@ TEST(BadInput, UnwritableOutputFolder) {
 }
 
 // --- through the CLI -------------------------------------------------------------
-
-struct Cli {
-  int status = 0;
-  std::string output;  // stdout + stderr
-};
-
-Cli run_cli(const std::string& args) {
-  const std::string cmd = std::string(RUBBLE_BINARY_DIR "/rubble ") + args + " 2>&1";
-  Cli res;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return {-1, "popen failed"};
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) res.output.append(buf.data(), n);
-  const int st = ::pclose(p);
-  res.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return res;
-}
 
 TEST(BadInputCli, EachRefusalExitsNonZeroWithAMessage) {
   const std::string dir = temp_dir("cli");

@@ -12,10 +12,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 #include <string>
 #include <vector>
 
+#include "cli_util.hpp"
 #include "rubble/aggregate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
@@ -165,6 +169,67 @@ TEST(Renumber, RefusesAnOrderThatIsNotAPermutation) {
   EXPECT_THROW(renumber_particles(w, order), Error);
   order[3] = -1;
   EXPECT_THROW(renumber_particles(w, order), Error);
+}
+
+// `rubble form --renumber IN -o OUT`: a shuffled copy of the shipped
+// aggregate comes back in spatial order with its metadata, and the command
+// refuses what it should without touching existing files.
+TEST(Renumber, TheFormCommandRenumbersAnAggregateFile) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(RUBBLE_BINARY_DIR) / "test-output" / "renumber";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string shuffled = (dir / "shuffled.h5").string();
+  const std::string out = (dir / "spatial.h5").string();
+  const RecordReader shipped(kAggregate);
+  {
+    const World w = shipped.load_checkpoint(1);
+    std::vector<std::int32_t> order(static_cast<std::size_t>(w.size()));
+    std::iota(order.begin(), order.end(), 0);
+    Random rng(11);
+    for (std::size_t k = order.size(); k > 1; --k) {
+      std::swap(order[k - 1], order[static_cast<std::size_t>(rng.next_u64() % k)]);
+    }
+    const World s = renumber_particles(w, order);
+    RecordMeta meta = shipped.meta();
+    meta.world = {};
+    meta.extra.erase("particle_order");
+    RecordWriter rec(shuffled, meta, s, {}, false);
+    rec.append_frame(s);
+    rec.write_checkpoint(s);
+    rec.close();
+  }
+  const Cli ok = run_cli("form --renumber " + shuffled + " -o " + out);
+  ASSERT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("renumbered in spatial order"), std::string::npos) << ok.output;
+  const RecordReader rd(out);
+  EXPECT_EQ(rd.meta().extra.at("particle_order"), "spatial");
+  EXPECT_EQ(rd.meta().extra.at("formation_static"), shipped.meta().extra.at("formation_static"));
+  EXPECT_EQ(rd.meta().scenario_text, shipped.meta().scenario_text);
+  const World r = rd.load_checkpoint(1);
+  const World original = shipped.load_checkpoint(1);
+  ASSERT_EQ(r.size(), original.size());
+  EXPECT_EQ(r.contacts().size(), original.contacts().size());
+  const std::vector<std::int32_t> again = spatial_order(r.state());
+  for (std::size_t k = 0; k < again.size(); ++k) ASSERT_EQ(again[k], static_cast<std::int32_t>(k));
+  EXPECT_LT(mean_id_gap(r), 30);
+
+  // Refusals: an existing output without --force (left as it was), a
+  // missing input, neither a scenario nor --renumber.
+  std::ofstream(dir / "kept.h5") << "keep";
+  const Cli exists = run_cli("form --renumber " + shuffled + " -o " + (dir / "kept.h5").string());
+  EXPECT_NE(exists.status, 0);
+  EXPECT_NE(exists.output.find("exists"), std::string::npos) << exists.output;
+  std::ifstream kept(dir / "kept.h5");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(kept), {}), "keep");
+  const Cli missing =
+      run_cli("form --renumber " + (dir / "absent.h5").string() + " -o " + (dir / "x.h5").string());
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.output.find("absent.h5"), std::string::npos) << missing.output;
+  EXPECT_FALSE(fs::exists(dir / "x.h5"));
+  const Cli neither = run_cli("form -o " + (dir / "y.h5").string());
+  EXPECT_NE(neither.status, 0);
+  EXPECT_NE(neither.output.find("--renumber"), std::string::npos) << neither.output;
 }
 
 }  // namespace
