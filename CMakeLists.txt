@@ -43,7 +43,7 @@ endif()
 # compiler fuses multiply-adds; together with fixed summation orders this keeps
 # states bitwise identical for any thread count. (Where a fused multiply-add
 # is wanted it is written out: std::fma in the tree gravity's float fields,
-# on CPUs with FMA; see fmadd() in engine/src/gravity/gravity_tree.cpp.)
+# in builds for CPUs with FMA; see fmadd() in engine/src/gravity/gravity_tree.cpp.)
 # -fno-trapping-math: we never read floating-point exception flags, so the
 # compiler may evaluate both sides of a select (a division or sqrt on a lane
 # that is then discarded); without it GCC 12 keeps the contact law's

@@ -54,6 +54,13 @@ void write_aggregate(const World& w, RecordMeta meta, const std::string& out, bo
 void renumber_aggregate(const std::string& in, const std::string& out, bool force, int threads) {
   const RecordReader reader(in);
   RecordMeta meta = reader.meta();
+  // A run's record carries particle ids in its metadata (the impact's
+  // target) and a clock: renumbering it would silently break both.
+  if (meta.extra.count("formation_static") == 0) {
+    throw Error(in +
+                ": not an aggregate written by `rubble form` (no extra.formation_static): "
+                "only aggregates are renumbered");
+  }
   meta.world = {};  // the writer stores the world's own definition
   World w = reader.load_checkpoint(threads);
   w = renumber_particles(w, spatial_order(w.state()));

@@ -167,10 +167,15 @@ TEST(GravityTree, TheSortOrderDoesNotDependOnThePreviousCall) {
   std::vector<double> ax(n), ay(n), rx(n), ry(n);
   rubble::GravityTree fresh;
   fresh.accelerations(in_b, 0.5, rx, ry, 1);
+  EXPECT_TRUE(fresh.stats().radix_sorted);
   for (const rubble::GravityInput* before : {&in_a, &in_c}) {
     rubble::GravityTree tree;
     tree.accelerations(*before, 0.5, ax, ay, 1);
+    EXPECT_TRUE(tree.stats().radix_sorted);
     tree.accelerations(in_b, 0.5, ax, ay, 2);
+    // The path each tree took: from A's order by insertion, from the
+    // mirrored one by the radix sort.
+    EXPECT_EQ(tree.stats().radix_sorted, before == &in_c);
     EXPECT_EQ(std::memcmp(ax.data(), rx.data(), n * sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(ay.data(), ry.data(), n * sizeof(double)), 0);
   }

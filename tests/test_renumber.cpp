@@ -24,6 +24,7 @@
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/world.hpp"
+#include "world_impl.hpp"
 
 namespace rubble {
 namespace {
@@ -52,11 +53,28 @@ const Contact* find_contact(const World& w, std::int32_t a, std::int32_t b) {
   return nullptr;
 }
 
+// Every per-particle array of r is w's, permuted by order (bit for bit).
+void expect_permuted(const World& w, const World& r, std::span<const std::int32_t> order) {
+  for (const StateArray& a : kStateArrays) {
+    const std::vector<double>& from = w.impl().*a.member;
+    const std::vector<double>& to = r.impl().*a.member;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      ASSERT_EQ(to[k], from[static_cast<std::size_t>(order[k])]) << a.name << " " << k;
+    }
+  }
+  EXPECT_EQ(r.step_count(), w.step_count());
+  EXPECT_EQ(r.time(), w.time());
+  EXPECT_EQ(r.counters().steps, w.counters().steps);
+  EXPECT_EQ(r.counters().contact_evaluations, w.counters().contact_evaluations);
+}
+
 TEST(Renumber, TheIdentityGivesTheSameBits) {
   const World w = load_checkpoint(kAggregate, 1);
   std::vector<std::int32_t> identity(static_cast<std::size_t>(w.size()));
   std::iota(identity.begin(), identity.end(), 0);
-  EXPECT_EQ(renumber_particles(w, identity).state_hash(), w.state_hash());
+  const World r = renumber_particles(w, identity);
+  EXPECT_EQ(r.state_hash(), w.state_hash());
+  expect_permuted(w, r, identity);
 }
 
 TEST(Renumber, PermutesEveryArrayAndRemapsTheContacts) {
@@ -65,18 +83,7 @@ TEST(Renumber, PermutesEveryArrayAndRemapsTheContacts) {
   const std::vector<std::int32_t> order = reversed(w.size());
   const World r = renumber_particles(w, order);
   ASSERT_EQ(r.size(), w.size());
-  const StateView a = w.state(), b = r.state();
-  for (std::size_t k = 0; k < b.size(); ++k) {
-    const auto o = static_cast<std::size_t>(order[k]);
-    ASSERT_EQ(b.x[k], a.x[o]);
-    ASSERT_EQ(b.vy[k], a.vy[o]);
-    ASSERT_EQ(b.omega[k], a.omega[o]);
-    ASSERT_EQ(b.mass[k], a.mass[o]);
-    ASSERT_EQ(b.fx[k], a.fx[o]);
-    ASSERT_EQ(b.torque[k], a.torque[o]);
-  }
-  EXPECT_EQ(r.step_count(), w.step_count());
-  EXPECT_EQ(r.time(), w.time());
+  expect_permuted(w, r, order);
   ASSERT_EQ(r.contacts().size(), w.contacts().size());
   EXPECT_TRUE(std::is_sorted(
       r.contacts().begin(), r.contacts().end(),
@@ -106,14 +113,18 @@ TEST(Renumber, PermutesEveryArrayAndRemapsTheContacts) {
 // changes the first step's contact forces by their own size; rounding
 // differences start at 1e-16 and grow, but stay below 1e-9 of the force
 // scale within 50 steps.
-TEST(Renumber, TheRenumberedWorldEvolvesLikeTheOriginal) {
+void evolves_like_the_original(std::span<const std::int32_t> order) {
   World w = load_checkpoint(kAggregate, 1);
-  const std::vector<std::int32_t> order = reversed(w.size());
   World r = renumber_particles(w, order);
   const int n = w.size();
+  std::vector<std::int32_t> new_id(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    new_id[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+  }
+  auto image = [&](std::int32_t old) { return new_id[static_cast<std::size_t>(old)]; };
   const int target = 0;  // any particle; struck in both worlds
   w.set_velocity(target, 0.3, -0.2);
-  r.set_velocity(n - 1 - target, 0.3, -0.2);
+  r.set_velocity(image(target), 0.3, -0.2);
   double f_scale = 0;
   for (int s = 0; s < 50; ++s) {
     w.step();
@@ -124,18 +135,43 @@ TEST(Renumber, TheRenumberedWorldEvolvesLikeTheOriginal) {
     }
     ASSERT_EQ(r.contacts().size(), w.contacts().size()) << "step " << s;
     for (const Contact& c : w.contacts()) {
-      const Contact* d = find_contact(r, n - 1 - c.i, n - 1 - c.j);
+      const Contact* d = find_contact(r, image(c.i), image(c.j));
       ASSERT_NE(d, nullptr) << "step " << s;
+      // The members swapped where the order of the pair flipped.
+      const double sign = image(c.i) < image(c.j) ? 1.0 : -1.0;
       ASSERT_NEAR(d->fn, c.fn, 1e-9 * f_scale) << "step " << s;
       ASSERT_NEAR(d->ft, c.ft, 1e-9 * f_scale) << "step " << s;
-      ASSERT_NEAR(d->mr, -c.mr, 1e-9 * f_scale * 10.0) << "step " << s;  // torque: x r ~ 10 m
+      ASSERT_NEAR(d->mr, sign * c.mr, 1e-9 * f_scale * 10.0) << "step " << s;  // x r ~ 10 m
     }
   }
   const StateView a = w.state(), b = r.state();
   for (int k = 0; k < n; ++k) {
-    const auto o = static_cast<std::size_t>(n - 1 - k);
+    const auto o = static_cast<std::size_t>(order[static_cast<std::size_t>(k)]);
     ASSERT_NEAR(b.x[static_cast<std::size_t>(k)], a.x[o], 1e-9);
     ASSERT_NEAR(b.vx[static_cast<std::size_t>(k)], a.vx[o], 1e-12);
+  }
+}
+
+// A seeded random order of n ids (some pairs keep their order, some flip).
+std::vector<std::int32_t> shuffled_order(int n, std::uint64_t seed) {
+  std::vector<std::int32_t> order(static_cast<std::size_t>(n));
+  std::iota(order.begin(), order.end(), 0);
+  Random rng(seed);
+  for (std::size_t k = order.size(); k > 1; --k) {
+    std::swap(order[k - 1], order[static_cast<std::size_t>(rng.next_u64() % k)]);
+  }
+  return order;
+}
+
+TEST(Renumber, TheRenumberedWorldEvolvesLikeTheOriginal) {
+  const int n = load_checkpoint(kAggregate, 1).size();
+  {
+    SCOPED_TRACE("reversed: every pair flips");
+    evolves_like_the_original(reversed(n));
+  }
+  {
+    SCOPED_TRACE("shuffled: some pairs flip");
+    evolves_like_the_original(shuffled_order(n, 5));
   }
 }
 
@@ -143,16 +179,8 @@ TEST(Renumber, TheRenumberedWorldEvolvesLikeTheOriginal) {
 // ~N/3 (random ids: 500/3) to a few rows of the Morton curve.
 TEST(Renumber, SpatialOrderPutsNeighboursAtNearbyIds) {
   const World w = load_checkpoint(kAggregate, 1);
-  const World shuffled = [&] {
-    // A seeded random order, whatever the shipped file's numbering.
-    std::vector<std::int32_t> order(static_cast<std::size_t>(w.size()));
-    std::iota(order.begin(), order.end(), 0);
-    Random rng(7);
-    for (std::size_t k = order.size(); k > 1; --k) {
-      std::swap(order[k - 1], order[static_cast<std::size_t>(rng.next_u64() % k)]);
-    }
-    return renumber_particles(w, order);
-  }();
+  // A seeded random order, whatever the shipped file's numbering.
+  const World shuffled = renumber_particles(w, shuffled_order(w.size(), 7));
   EXPECT_GT(mean_id_gap(shuffled), 120);
   const World spatial = renumber_particles(shuffled, spatial_order(shuffled.state()));
   EXPECT_LT(mean_id_gap(spatial), 30);
@@ -181,16 +209,11 @@ TEST(Renumber, TheFormCommandRenumbersAnAggregateFile) {
   fs::create_directories(dir);
   const std::string shuffled = (dir / "shuffled.h5").string();
   const std::string out = (dir / "spatial.h5").string();
+  const std::string run_record = (dir / "run_record.h5").string();
   const RecordReader shipped(kAggregate);
   {
     const World w = shipped.load_checkpoint(1);
-    std::vector<std::int32_t> order(static_cast<std::size_t>(w.size()));
-    std::iota(order.begin(), order.end(), 0);
-    Random rng(11);
-    for (std::size_t k = order.size(); k > 1; --k) {
-      std::swap(order[k - 1], order[static_cast<std::size_t>(rng.next_u64() % k)]);
-    }
-    const World s = renumber_particles(w, order);
+    const World s = renumber_particles(w, shuffled_order(w.size(), 11));
     RecordMeta meta = shipped.meta();
     meta.world = {};
     meta.extra.erase("particle_order");
@@ -198,6 +221,12 @@ TEST(Renumber, TheFormCommandRenumbersAnAggregateFile) {
     rec.append_frame(s);
     rec.write_checkpoint(s);
     rec.close();
+    // A run's record (no formation metadata), to be refused.
+    meta.extra.clear();
+    RecordWriter run(run_record, meta, s, {}, false);
+    run.append_frame(s);
+    run.write_checkpoint(s);
+    run.close();
   }
   const Cli ok = run_cli("form --renumber " + shuffled + " -o " + out);
   ASSERT_EQ(ok.status, 0) << ok.output;
@@ -230,6 +259,22 @@ TEST(Renumber, TheFormCommandRenumbersAnAggregateFile) {
   const Cli neither = run_cli("form -o " + (dir / "y.h5").string());
   EXPECT_NE(neither.status, 0);
   EXPECT_NE(neither.output.find("--renumber"), std::string::npos) << neither.output;
+  // Not an HDF5 file, and a run's record: named, with the reason.
+  std::ofstream(dir / "text.h5") << "not hdf5";
+  const Cli text =
+      run_cli("form --renumber " + (dir / "text.h5").string() + " -o " + (dir / "z.h5").string());
+  EXPECT_NE(text.status, 0);
+  EXPECT_NE(text.output.find("text.h5"), std::string::npos) << text.output;
+  EXPECT_NE(text.output.find("HDF5"), std::string::npos) << text.output;
+  const Cli run = run_cli("form --renumber " + run_record + " -o " + (dir / "z.h5").string());
+  EXPECT_NE(run.status, 0);
+  EXPECT_NE(run.output.find("not an aggregate"), std::string::npos) << run.output;
+  EXPECT_FALSE(fs::exists(dir / "z.h5"));
+  // In place, with --force: the file is read whole before it is replaced.
+  const Cli in_place = run_cli("form --renumber " + shuffled + " -o " + shuffled + " --force");
+  ASSERT_EQ(in_place.status, 0) << in_place.output;
+  EXPECT_EQ(RecordReader(shuffled).meta().extra.at("particle_order"), "spatial");
+  EXPECT_EQ(load_checkpoint(shuffled, 1).state_hash(), r.state_hash());
 }
 
 }  // namespace

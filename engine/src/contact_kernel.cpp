@@ -136,8 +136,8 @@ struct ArraySource {
   void prefetch(int) const {}
 };
 // Pairs ahead whose second body is prefetched (measured on the N = 3000
-// aggregate: the contact pass ~8% faster than without; 24 instead of 8
-// changed nothing).
+// aggregate: the contact pass ~8% faster than without with random ids,
+// 3-8% with spatially numbered ones; 24 instead of 8 changed nothing).
 constexpr std::size_t kPrefetch = 8;
 
 template <bool kWithFriction, bool kWithRolling, bool kWithFailures, class Source>

@@ -66,7 +66,9 @@ struct KernelParticles {
 };
 
 // The same data packed per particle (one cache line): the kernel reads the
-// second member of each pair at random, and one line per access beats seven.
+// second member of each pair out of order (near the first one when the ids
+// are numbered in space, scattered otherwise), and one line per access
+// beats seven.
 struct alignas(64) KernelBody {
   double x, y, vx, vy, omega, radius, mass;
 };

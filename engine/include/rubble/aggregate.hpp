@@ -65,7 +65,7 @@ struct FormationReport {
 // then released at rest at one aggregate diameter from the surface and
 // settled the same way. The returned world is static and at rest (all
 // velocities zero), with drag switched off and the scenario's effects
-// otherwise.
+// otherwise, and its particles are numbered in space (spatial_order below).
 World form_aggregate(const Scenario& scenario, int threads, FormationReport& report,
                      const std::function<void(const FormationStatus&)>& progress = {});
 

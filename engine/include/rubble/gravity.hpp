@@ -39,6 +39,10 @@ struct GravityTreeStats {
   int depth = 0;                       // deepest leaf (root = 0)
   std::int64_t cell_interactions = 0;  // particle-cell multipole terms
   std::int64_t pair_interactions = 0;  // particle-particle terms (exact law)
+  // The sort order came from the radix sort (the first call, a change of N,
+  // or particles far from their previous order), not from the insertion
+  // sort of the previous call's order; the order is the same either way.
+  bool radix_sorted = false;
 };
 
 // Barnes-Hut quadtree with multipole moments up to the hexadecapole (order

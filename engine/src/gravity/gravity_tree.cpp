@@ -1,7 +1,8 @@
 // gravity_tree.cpp — Barnes-Hut quadtree (see rubble/gravity.hpp).
 //
-// Each call rebuilds the tree from scratch (for N = 3000 this costs ~10% of
-// the call) in five stages, all inside one OpenMP parallel region:
+// Each call rebuilds the tree (for N = 3000 this costs ~10% of the call;
+// only the sort starts from the previous call's order) in five stages, all
+// inside one OpenMP parallel region:
 //   1. bounding box and 42-bit Morton keys of the particle centres;
 //   2. the particles sorted by (key, index): equal keys keep their index
 //      order, so the order is a pure function of the positions (no hashing,
@@ -151,7 +152,9 @@ constexpr FieldOf kTermFields[] = {{2, -1}, {3, -1},  {4, 5},   {6, 7},
 // The factor each term's moment is stored with: a constant of cell_term()
 // folded into the record, so that no lane multiplies by it (the far field
 // is bound by its multiplies: AVX2 has two multiply/FMA ports). All are
-// exact in binary (3/2, 15/8, 35/16): the record rounds once, as before.
+// exact in binary (3/2, 15/8, 35/16), so a stored value differs from the
+// unscaled one only by the double rounding of its unit; the new constants
+// 7/3 and 0.2 of cell_term() are rounded to float (3e-8 relative).
 constexpr double kTermScale[] = {1, 1, 1.5, 1.875, 1.875, 1, 1, 2.1875};
 
 // Targets evaluated together: a whole group, 16 floats in two AVX2
@@ -171,6 +174,7 @@ constexpr std::size_t kChunk = 16;
 // makes the group criterion more conservative. 8 is faster still but less
 // accurate (2.9e-5, 4.1e-4).
 constexpr std::uint32_t kGroup = 16;
+static_assert(kGroup % kChunk == 0, "a group is whole chunks");
 
 // Per-thread interaction lists of one group.
 struct Scratch {
@@ -203,14 +207,16 @@ struct Scratch {
 // float's range cannot overflow for any geometry (tiny high moments may
 // flush to zero, where they are negligible). Order 2 is the classic
 // monopole + quadrupole.
-// a * b + c for the float fields, fused (one rounding) where the CPU has
-// FMA: -ffp-contract=off (CMakeLists.txt) keeps the compiler from fusing
-// anything itself, and std::fma is exactly specified, so the bits are the
-// same on every CPU with FMA and for any thread count; a build for a CPU
-// without it (RUBBLE_NATIVE=OFF on x86-64) rounds twice: as accurate, other
-// bits. Measured: a tree call ~3% faster (N = 3000, one thread).
+// a * b + c for the float fields, fused (one rounding) in builds for a CPU
+// with FMA (chosen at compile time: __FMA__ on x86-64, e.g. -march=native
+// on any x86-64 CPU since 2013; __ARM_FEATURE_FMA on ARM). -ffp-contract=off
+// (CMakeLists.txt) keeps the compiler from fusing anything itself, and
+// std::fma is exactly specified, so such builds give the same bits on any
+// CPU and for any thread count; a build without FMA (RUBBLE_NATIVE=OFF on
+// x86-64) rounds twice: as accurate, other bits. Measured: a tree call ~3%
+// faster (N = 3000, one thread).
 inline float fmadd(float a, float b, float c) {
-#ifdef __FMA__
+#if defined(__FMA__) || defined(__ARM_FEATURE_FMA)
   return std::fma(a, b, c);
 #else
   return a * b + c;
@@ -436,7 +442,7 @@ struct GravityTree::Impl {
   void evaluate(double g, std::span<double> ax, std::span<double> ay);
 };
 
-// Stages 1-3: Morton keys, stable radix sort, gather. Serial: splitting
+// Stages 1-3: Morton keys, the sort by (key, index), gather. Serial: splitting
 // keys and gather between threads gained ~2% on a quiet machine and cost a
 // lot on a loaded one (every barrier waits for a descheduled thread).
 void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
@@ -466,7 +472,10 @@ void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
   // of their size, so the previous call's order is nearly sorted and an
   // insertion sort from it costs ~N; a shuffle beyond the budget (an
   // aggregate in pieces, other particles) falls back to the radix sort.
-  if (!(sorted_n == n && insertion_sort(n))) radix_sort(n);
+  if (!(sorted_n == n && insertion_sort(n))) {
+    radix_sort(n);
+    stats.radix_sorted = true;
+  }
   sorted_n = n;
   for (std::size_t k = 0; k < n; ++k) keys[k] = particle_key[order[k]];
   for (long lk = 0; lk < count; ++lk) {
