@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "test_record_util.hpp"
@@ -80,6 +81,26 @@ TEST(Checkpoint, ThreadCountDoesNotChangeTheContinuation) {
   a.step(40);
   b.step(40);
   EXPECT_EQ(a.state_hash(), b.state_hash());
+}
+
+// One thread sums the contact forces into the particle totals inside the
+// contact pass; two threads split the pairs into chunks, write per-pair
+// forces and gather them per particle. The two paths must give the same
+// bits: a 40 x 40 cluster (~3200 candidate pairs, above the size at which
+// two threads split them), 100 steps, hashes compared, and the totals
+// themselves after every step.
+TEST(Checkpoint, ContactTotalsAreTheSameBitsOnBothPaths) {
+  World one = test::make_cluster(40, 1);
+  World two = test::make_cluster(40, 2);
+  for (int k = 0; k < 100; ++k) {
+    one.step();
+    two.step();
+    const StateView a = one.state(), b = two.state();
+    ASSERT_EQ(std::memcmp(a.fx.data(), b.fx.data(), a.size() * sizeof(double)), 0) << k;
+    ASSERT_EQ(std::memcmp(a.torque.data(), b.torque.data(), a.size() * sizeof(double)), 0) << k;
+  }
+  ASSERT_GT(one.contacts().size(), 2048u);
+  EXPECT_EQ(one.state_hash(), two.state_hash());
 }
 
 TEST(Checkpoint, KeepsTheCurrentDefinitionAfterChanges) {

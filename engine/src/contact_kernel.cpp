@@ -140,7 +140,9 @@ struct ArraySource {
 // 3-8% with spatially numbered ones; 24 instead of 8 changed nothing).
 constexpr std::size_t kPrefetch = 8;
 
-template <bool kWithFriction, bool kWithRolling, bool kWithFailures, class Source>
+// kDirect: out.total_* instead of out.forces (a template parameter, so that
+// neither loop carries the other's branch).
+template <bool kWithFriction, bool kWithRolling, bool kWithFailures, bool kDirect, class Source>
 void contact_pass(const ContactParams& cp, const Source& body,
                   std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
                   double dt_h, KernelOutput& out) {
@@ -152,6 +154,10 @@ void contact_pass(const ContactParams& cp, const Source& body,
   // unless the history comes by pair index.
   const PairHistory* hist_in = out.hist_in;
   PairHistory* hist_out = out.hist_out;
+  double* const tfx = out.total_fx;
+  double* const tfy = out.total_fy;
+  double* const tt = out.total_torque;
+  constexpr bool direct = kDirect;
   const Contact* hist = prev.data();
   const Contact* hist_end = prev.data() + prev.size();
   if (hist_in == nullptr) {
@@ -180,7 +186,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       const double ri = bi.radius, rj = bj.radius;
       const double sum_r = ri + rj;
       const double d2 = dx * dx + dy * dy;
-      out.forces[q] = {0.0, 0.0, 0.0, 0.0};
+      if constexpr (!direct) out.forces[q] = {0.0, 0.0, 0.0, 0.0};
       const bool touching = d2 < sum_r * sum_r;
       if (touching && d2 == 0) [[unlikely]] {
         // Coincident centres have no normal; report them instead of a NaN.
@@ -220,7 +226,9 @@ void contact_pass(const ContactParams& cp, const Source& body,
     excess =
         std::max(excess, compute_block<kWithFriction, kWithRolling, kWithFailures>(cp, dt_h, m, b));
 
-    // 3. Contacts and pair forces, in pair order.
+    // 3. Contacts and pair forces (or totals), in pair order.
+    std::int32_t cur_i = -1;
+    double sum_x = 0, sum_y = 0, sum_t = 0;
     for (int k = 0; k < m; ++k) {
       if (b.frac[k] > out.worst.fraction) out.worst = {b.frac[k], b.i[k], b.j[k], b.un[k]};
       const auto flags = static_cast<std::uint32_t>(b.flags[k]);
@@ -240,9 +248,40 @@ void contact_pass(const ContactParams& cp, const Source& body,
       c.delta_s = b.ds[k];
       c.delta_r = b.dr[k];
       c.flags = flags;
-      out.forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
+      if constexpr (direct) {
+        // The first member's total stays in registers while its pairs
+        // follow one another (loaded at its first pair: the pairs where it
+        // is j came before); the second's is updated in place.
+        if (b.i[k] != cur_i) {
+          if (cur_i >= 0) {
+            tfx[cur_i] = sum_x;
+            tfy[cur_i] = sum_y;
+            tt[cur_i] = sum_t;
+          }
+          cur_i = b.i[k];
+          sum_x = tfx[cur_i];
+          sum_y = tfy[cur_i];
+          sum_t = tt[cur_i];
+        }
+        sum_x += b.fx[k];
+        sum_y += b.fy[k];
+        sum_t += b.ti[k];
+        const auto j = static_cast<std::size_t>(b.j[k]);
+        tfx[j] -= b.fx[k];
+        tfy[j] -= b.fy[k];
+        tt[j] += b.tj[k];
+      } else {
+        out.forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
+      }
       if (hist_out != nullptr)
         hist_out[static_cast<std::size_t>(b.pair[k])] = {c.delta_s, c.delta_r};
+    }
+    if constexpr (direct) {
+      if (cur_i >= 0) {
+        tfx[cur_i] = sum_x;
+        tfy[cur_i] = sum_y;
+        tt[cur_i] = sum_t;
+      }
     }
   }
   out.stiffness_excess = excess;
@@ -251,7 +290,11 @@ template <bool kF, bool kR, bool kT>
 void packed_pass(const ContactParams& cp, const KernelBody* bodies,
                  std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
                  double dt_h, KernelOutput& out) {
-  contact_pass<kF, kR, kT>(cp, PackedSource{bodies}, pairs, prev, dt_h, out);
+  if (out.total_fx != nullptr) {
+    contact_pass<kF, kR, kT, true>(cp, PackedSource{bodies}, pairs, prev, dt_h, out);
+  } else {
+    contact_pass<kF, kR, kT, false>(cp, PackedSource{bodies}, pairs, prev, dt_h, out);
+  }
 }
 
 template <bool kF, bool kR, bool kT>
@@ -266,9 +309,9 @@ void array_kernel(const ContactParams& cp, const KernelParticles& p,
     KernelOutput out;
     out.contacts = contacts + *count;
     out.forces = forces;
-    contact_pass<kF, kR, kT>(cp, ArraySource{p},
-                             pairs.subspan(b, std::min<std::size_t>(kBlock, pairs.size() - b)),
-                             prev, dt_h, out);
+    contact_pass<kF, kR, kT, false>(
+        cp, ArraySource{p}, pairs.subspan(b, std::min<std::size_t>(kBlock, pairs.size() - b)), prev,
+        dt_h, out);
     *count += out.count;
     if (out.worst.fraction > worst->fraction) *worst = out.worst;
   }

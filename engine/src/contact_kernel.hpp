@@ -99,6 +99,15 @@ struct PairHistory {
 struct KernelOutput {
   Contact* contacts = nullptr;  // room for one contact per pair
   PairForce* forces = nullptr;  // (pairs) one entry per candidate pair, in pair order
+  // Instead of `forces` (then not written), when the pass covers every pair
+  // of the list: the per-particle totals, zeroed by the caller, to which each
+  // touching pair adds its force and torques in pair order. A particle's
+  // total then sums its pairs (those where it is j come first: they have the
+  // smaller i) in the very order of the per-particle loop over `forces`, so
+  // the bits are the same.
+  double* total_fx = nullptr;
+  double* total_fy = nullptr;
+  double* total_torque = nullptr;
   // Optional, indexed like forces: the history written by the previous pass
   // over this very pair list (then `prev` is not searched), and where this
   // pass writes it (may be the same array: each entry is read before it is
@@ -116,7 +125,8 @@ struct KernelOutput {
 // Evaluates candidate pairs (sorted by (i, j)) of particles packed as
 // bodies: for each touching pair, computes the contact (forces, updated
 // history from `prev`, flags) and appends it to out.contacts in pair order,
-// and writes every pair's PairForce. `prev` is the previous step's sorted
+// and writes every pair's PairForce (or adds them to the totals: see
+// KernelOutput). `prev` is the previous step's sorted
 // contact list, merge-joined for the history. dt_history: time over which the
 // springs advance (dt, or 0 for a re-evaluation without time passing).
 using ContactPassFn = void (*)(const ContactParams& params, const KernelBody* bodies,

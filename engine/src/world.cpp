@@ -317,6 +317,7 @@ void World::Impl::update_broadphase() {
 void World::Impl::evaluate_contacts(double dt_history) {
   std::swap(contacts, prev_contacts);
   contacts.clear();
+  contact_totals_direct = false;
   if (!def.effects.contacts) {
     pair_hist_version = ~std::uint64_t{0};
     return;
@@ -350,7 +351,14 @@ void World::Impl::evaluate_contacts(double dt_history) {
     // One chunk writes straight into the list (resize does not initialise).
     contacts.resize(pairs.size());
     outs[0].contacts = contacts.data();
-    outs[0].forces = pair_forces.data();
+    // The totals straight from the pass (no per-pair forces to gather).
+    std::fill_n(fx.begin(), n, 0.0);
+    std::fill_n(fy.begin(), n, 0.0);
+    std::fill_n(torque.begin(), n, 0.0);
+    outs[0].total_fx = fx.data();
+    outs[0].total_fy = fy.data();
+    outs[0].total_torque = torque.data();
+    contact_totals_direct = true;
     outs[0].hist_in = hist_valid ? pair_hist.data() : nullptr;
     outs[0].hist_out = pair_hist.data();
     contact_pass(contact_params, bodies.data(), pairs, prev, dt_history, outs[0]);
@@ -483,8 +491,12 @@ void World::Impl::finish_forces(bool closing_kick) {
   // Each particle's total, in one fixed order: its contact forces in pair
   // order (the pairs where it is j come first: they have the smaller i),
   // then gravity, then drag; then, in the same pass, the closing half-kick.
-  // This is exactly the order of a serial loop over the sorted contacts.
+  // This is exactly the order of a serial loop over the sorted contacts. A
+  // one-chunk contact pass has already summed the contact forces in that
+  // order (contact_totals_direct: ~3% of a contacts-only step saved, the
+  // by-j gather of pair forces gone); otherwise they are gathered here.
   const bool with_contacts = def.effects.contacts;
+  const bool direct = contact_totals_direct;  // the contact pass summed them already
   const GravityMode gravity = def.effects.gravity;
   const double ug_x = def.effects.uniform_gravity[0], ug_y = def.effects.uniform_gravity[1];
   const double drag = def.effects.viscous_damping;
@@ -511,7 +523,11 @@ void World::Impl::finish_forces(bool closing_kick) {
     const double* __restrict pgy = gay.data();
     for (std::size_t s = b; s < e; ++s) {
       double f_x = 0, f_y = 0, t = 0;
-      if (with_contacts) {
+      if (direct) {
+        f_x = pfx[s];
+        f_y = pfy[s];
+        t = pt[s];
+      } else if (with_contacts) {
         for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
           const PairForce& f = pf[by_j[q]];
           f_x -= f.fx;

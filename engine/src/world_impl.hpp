@@ -70,6 +70,9 @@ struct World::Impl {
   // Force of each candidate pair on its members (broadphase pairs), summed
   // per particle by finish_forces().
   std::vector<PairForce> pair_forces;
+  // The last contact pass covered all pairs in one chunk and summed the
+  // contact forces into fx, fy, torque itself (pair_forces not written).
+  bool contact_totals_direct = false;
   // Spring history per candidate pair, written by the last contact pass
   // over the broadphase's pair list of version pair_hist_version.
   std::vector<PairHistory> pair_hist;
