@@ -157,7 +157,6 @@ void contact_pass(const ContactParams& cp, const Source& body,
   double* const tfx = out.total_fx;
   double* const tfy = out.total_fy;
   double* const tt = out.total_torque;
-  constexpr bool direct = kDirect;
   const Contact* hist = prev.data();
   const Contact* hist_end = prev.data() + prev.size();
   if (hist_in == nullptr) {
@@ -186,7 +185,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       const double ri = bi.radius, rj = bj.radius;
       const double sum_r = ri + rj;
       const double d2 = dx * dx + dy * dy;
-      if constexpr (!direct) out.forces[q] = {0.0, 0.0, 0.0, 0.0};
+      if constexpr (!kDirect) out.forces[q] = {0.0, 0.0, 0.0, 0.0};
       const bool touching = d2 < sum_r * sum_r;
       if (touching && d2 == 0) [[unlikely]] {
         // Coincident centres have no normal; report them instead of a NaN.
@@ -248,7 +247,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       c.delta_s = b.ds[k];
       c.delta_r = b.dr[k];
       c.flags = flags;
-      if constexpr (direct) {
+      if constexpr (kDirect) {
         // The first member's total stays in registers while its pairs
         // follow one another (loaded at its first pair: the pairs where it
         // is j came before); the second's is updated in place.
@@ -276,7 +275,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       if (hist_out != nullptr)
         hist_out[static_cast<std::size_t>(b.pair[k])] = {c.delta_s, c.delta_r};
     }
-    if constexpr (direct) {
+    if constexpr (kDirect) {
       if (cur_i >= 0) {
         tfx[cur_i] = sum_x;
         tfy[cur_i] = sum_y;

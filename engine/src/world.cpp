@@ -493,8 +493,9 @@ void World::Impl::finish_forces(bool closing_kick) {
   // then gravity, then drag; then, in the same pass, the closing half-kick.
   // This is exactly the order of a serial loop over the sorted contacts. A
   // one-chunk contact pass has already summed the contact forces in that
-  // order (contact_totals_direct: ~3% of a contacts-only step saved, the
-  // by-j gather of pair forces gone); otherwise they are gathered here.
+  // order (contact_totals_direct: the by-j gather of pair forces gone, a
+  // one-thread contacts-only step ~6% cheaper); otherwise they are gathered
+  // here.
   const bool with_contacts = def.effects.contacts;
   const bool direct = contact_totals_direct;  // the contact pass summed them already
   const GravityMode gravity = def.effects.gravity;
