@@ -61,15 +61,7 @@ rubble::World tile(const rubble::World& src, int copies) {
   for (int c = 0; c < copies; ++c) {
     const double ox = pitch * (c % side - 0.5 * (side - 1));
     const double oy = pitch * (c / side - 0.5 * (side - 1));
-    for (std::size_t k = 0; k < s.size(); ++k) {
-      w.add_particle({.x = s.x[k] + ox,
-                      .y = s.y[k] + oy,
-                      .radius = s.radius[k],
-                      .vx = s.vx[k],
-                      .vy = s.vy[k],
-                      .angle = s.angle[k],
-                      .omega = s.omega[k]});
-    }
+    for (std::size_t k = 0; k < s.size(); ++k) w.add_particle(rubble::particle_def(s, k, ox, oy));
   }
   return w;
 }

@@ -109,15 +109,7 @@ World tiled_world(const World& tile, int copies, int threads) {
   for (int c = 0; c < copies; ++c) {
     const double ox = sites[static_cast<std::size_t>(c)][1] - cx;
     const double oy = sites[static_cast<std::size_t>(c)][2] - cy;
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      w.add_particle({.x = s.x[i] + ox,
-                      .y = s.y[i] + oy,
-                      .radius = s.radius[i],
-                      .vx = s.vx[i],
-                      .vy = s.vy[i],
-                      .angle = s.angle[i],
-                      .omega = s.omega[i]});
-    }
+    for (std::size_t i = 0; i < s.size(); ++i) w.add_particle(particle_def(s, i, ox, oy));
   }
   return w;
 }

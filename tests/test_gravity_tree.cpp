@@ -6,13 +6,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <new>
 #include <vector>
 
 #include "gravity/test_aggregate.hpp"
+#include "rubble/aggregate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/gravity.hpp"
 
@@ -144,16 +144,10 @@ TEST(GravityTree, TheSortOrderDoesNotDependOnThePreviousCall) {
     ay_a[k] = a.y[n - 1 - k];
   }
   std::vector<double> bx = ax_a, by = ay_a;
-  std::uint64_t state = 3;
-  auto uniform = [&state] {  // splitmix64, in [0, 1)
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-  };
+  rubble::Random rng(3);
   for (std::size_t k = 0; k < n; ++k) {
-    bx[k] += 2e-3 * (uniform() - 0.5);
-    by[k] += 2e-3 * (uniform() - 0.5);
+    bx[k] += 2e-3 * (rng.uniform() - 0.5);
+    by[k] += 2e-3 * (rng.uniform() - 0.5);
     cx[k] = -a.x[k];
     cy[k] = -a.y[k];
   }

@@ -3,7 +3,9 @@
 // aggregates (rubble/aggregate.hpp, spatial_order).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <span>
 
 namespace rubble::morton {
 
@@ -31,6 +33,24 @@ inline std::uint32_t quantise(double v, double lo, double scale) {
   if (!(q > 0)) return 0;
   if (q >= static_cast<double>(kMax)) return kMax;
   return static_cast<std::uint32_t>(q);
+}
+
+// The quantisation frame of a set of points: the lower corner of their box
+// and kMax / (its longer side); scale 0 when all points coincide (every key
+// is then 0).
+struct Frame {
+  double x0 = 0, y0 = 0, side = 0, scale = 0;
+};
+inline Frame frame_of(std::span<const double> x, std::span<const double> y) {
+  if (x.empty()) return {};
+  const auto [xmin, xmax] = std::minmax_element(x.begin(), x.end());
+  const auto [ymin, ymax] = std::minmax_element(y.begin(), y.end());
+  const double side = std::max(*xmax - *xmin, *ymax - *ymin);
+  return {*xmin, *ymin, side, side > 0 ? static_cast<double>(kMax) / side : 0.0};
+}
+// The key of the point (x, y) in a frame.
+inline std::uint64_t key(const Frame& f, double x, double y) {
+  return interleave(quantise(x, f.x0, f.scale), quantise(y, f.y0, f.scale));
 }
 
 }  // namespace rubble::morton

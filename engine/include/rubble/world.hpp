@@ -114,6 +114,19 @@ struct StateView {
   std::size_t size() const { return x.size(); }
 };
 
+// The definition that re-creates particle k of a view (position, radius,
+// velocity, angle, spin), moved by (dx, dy): for copies, tilings and
+// renumberings of an existing aggregate.
+inline ParticleDef particle_def(const StateView& s, std::size_t k, double dx = 0, double dy = 0) {
+  return {.x = s.x[k] + dx,
+          .y = s.y[k] + dy,
+          .radius = s.radius[k],
+          .vx = s.vx[k],
+          .vy = s.vy[k],
+          .angle = s.angle[k],
+          .omega = s.omega[k]};
+}
+
 // The mass-weighted centre of the particles of a view (m); the sums run in
 // id order, so the result is the same bits wherever it is computed.
 struct Point2 {

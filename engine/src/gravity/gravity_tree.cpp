@@ -29,7 +29,9 @@
 // Where the time goes (N = 3000, theta = 0.5, one thread, AVX2, perf
 // samples; all double -> both fields float, 2.37 -> 1.40 ms): exact pairs
 // 44% -> 29%, multipole terms and list preparation 37% -> 50%, walks 6% ->
-// 9%, build 5% -> 8%, sort 2% -> 4%.
+// 9%, build 5% -> 8%, sort 2% -> 4%. Since then whole groups per chunk,
+// the sort from the previous order, fmadd() and the folded constants
+// (kTermScale) brought a call to 1.19 ms (bench/results/performance-*.md).
 // All buffers are sized by reserve() or the first call with a larger N (or
 // more threads); later calls do not allocate.
 #include <omp.h>
@@ -52,8 +54,7 @@ namespace rubble {
 namespace {
 
 constexpr int kKeyBits = morton::kBits;  // per axis: 42-bit Morton keys
-constexpr std::uint32_t kKeyMax = morton::kMax;
-constexpr int kRadixBits = 11;  // 4 passes cover the 42 key bits
+constexpr int kRadixBits = 11;           // 4 passes cover the 42 key bits
 constexpr std::size_t kRadixSize = std::size_t{1} << kRadixBits;
 // A node splits at most once per Morton level, so the traversal stack never
 // holds more than 3 * kKeyBits + 1 entries.
@@ -404,8 +405,7 @@ struct GravityTree::Impl {
   // lambda^2 (times G).
   double lambda = 1, inv_lambda = 1, mass_unit = 1;
   std::uint32_t node_count = 0, leaf_count = 0;
-  std::uint32_t particles = 0;                   // of the current call
-  double key_x0 = 0, key_y0 = 0, key_scale = 0;  // Morton quantisation
+  std::uint32_t particles = 0;  // of the current call
   // Interaction lists, one per thread.
   std::vector<Scratch> scratch;
 
@@ -446,27 +446,12 @@ struct GravityTree::Impl {
 // keys and gather between threads gained ~2% on a quiet machine and cost a
 // lot on a loaded one (every barrier waits for a descheduled thread).
 void GravityTree::Impl::sort(const GravityInput& in, std::size_t n) {
-  {
-    double xmin = in.x[0], xmax = in.x[0], ymin = in.y[0], ymax = in.y[0];
-    for (std::size_t i = 1; i < n; ++i) {
-      xmin = std::min(xmin, in.x[i]);
-      xmax = std::max(xmax, in.x[i]);
-      ymin = std::min(ymin, in.y[i]);
-      ymax = std::max(ymax, in.y[i]);
-    }
-    const double side = std::max(xmax - xmin, ymax - ymin);
-    // All centres coincident: any scale works, every key is 0.
-    key_scale = side > 0 ? static_cast<double>(kKeyMax) / side : 0.0;
-    lambda = side > 0 ? side : 1.0;
-    inv_lambda = 1 / lambda;
-    key_x0 = xmin;
-    key_y0 = ymin;
-  }
+  // All centres coincident: every key is 0, and any length unit works.
+  const morton::Frame frame = morton::frame_of(in.x.first(n), in.y.first(n));
+  lambda = frame.side > 0 ? frame.side : 1.0;
+  inv_lambda = 1 / lambda;
   const auto count = static_cast<long>(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    particle_key[i] = morton::interleave(morton::quantise(in.x[i], key_x0, key_scale),
-                                         morton::quantise(in.y[i], key_y0, key_scale));
-  }
+  for (std::size_t i = 0; i < n; ++i) particle_key[i] = morton::key(frame, in.x[i], in.y[i]);
   // The order is the unique one sorted by (key, index), however it is
   // found. Between two calls of a run the particles move by a tiny fraction
   // of their size, so the previous call's order is nearly sorted and an

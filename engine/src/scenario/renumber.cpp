@@ -25,16 +25,10 @@ std::vector<std::int32_t> spatial_order(const StateView& s) {
   const std::size_t n = s.size();
   std::vector<std::int32_t> order(n);
   std::iota(order.begin(), order.end(), 0);
-  if (n == 0) return order;
-  const auto [xmin, xmax] = std::minmax_element(s.x.begin(), s.x.end());
-  const auto [ymin, ymax] = std::minmax_element(s.y.begin(), s.y.end());
-  const double side = std::max(*xmax - *xmin, *ymax - *ymin);
-  const double scale = side > 0 ? static_cast<double>(morton::kMax) / side : 0.0;
+  // The tree gravity's keys (the same frame and resolution).
+  const morton::Frame frame = morton::frame_of(s.x, s.y);
   std::vector<std::uint64_t> key(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    key[i] = morton::interleave(morton::quantise(s.x[i], *xmin, scale),
-                                morton::quantise(s.y[i], *ymin, scale));
-  }
+  for (std::size_t i = 0; i < n; ++i) key[i] = morton::key(frame, s.x[i], s.y[i]);
   // Equal keys (centres closer than the key resolution) keep their id order.
   std::stable_sort(order.begin(), order.end(), [&](std::int32_t a, std::int32_t b) {
     return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)];
@@ -67,15 +61,9 @@ World renumber_particles(const World& world, std::span<const std::int32_t> order
     def.broadphase_margin = src.broadphase.margin();
   }
   World out(def);
+  const StateView view = world.state();
   for (std::size_t k = 0; k < n; ++k) {
-    const auto o = static_cast<std::size_t>(order[k]);
-    out.add_particle({.x = src.x[o],
-                      .y = src.y[o],
-                      .radius = src.radius[o],
-                      .vx = src.vx[o],
-                      .vy = src.vy[o],
-                      .angle = src.angle[o],
-                      .omega = src.omega[o]});
+    out.add_particle(particle_def(view, static_cast<std::size_t>(order[k])));
   }
   World::Impl& dst = out.impl();
   // Every array, permuted bit for bit (last forces and the gravity cache
