@@ -9,7 +9,11 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <numeric>
+#include <random>
+#include <vector>
 
+#include "rubble/aggregate.hpp"
 #include "test_record_util.hpp"
 
 namespace rubble {
@@ -101,6 +105,40 @@ TEST(Checkpoint, ContactTotalsAreTheSameBitsOnBothPaths) {
   }
   ASSERT_GT(one.contacts().size(), 2048u);
   EXPECT_EQ(one.state_hash(), two.state_hash());
+}
+
+TEST(Checkpoint, ContactTotalsAreTheSameBitsForAnyChunking) {
+  // The contact pass gives each thread the pairs of a range of whole
+  // particles and sums their totals there; a particle that also has pairs in
+  // an earlier range has its total gathered from per-pair forces instead, in
+  // the same order. With the ids shuffled most particles are such; with
+  // three threads the middle range has both kinds of neighbour.
+  const World grid = test::make_cluster(40, 1);
+  std::vector<std::int32_t> order(static_cast<std::size_t>(grid.size()));
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937 shuffle_rng(7);
+  std::shuffle(order.begin(), order.end(), shuffle_rng);
+  std::vector<World> worlds;
+  for (int threads : {1, 2, 3}) {
+    worlds.push_back(renumber_particles(grid, order));
+    worlds.back().set_threads(threads);
+    // Moving particles: contacts open and close within one pair list.
+    for (int p = 0; p < grid.size(); p += 7) worlds.back().set_velocity(p, 0.4, -0.3);
+  }
+  for (int k = 0; k < 60; ++k) {
+    for (World& w : worlds) w.step();
+    const StateView a = worlds[0].state();
+    for (std::size_t t = 1; t < worlds.size(); ++t) {
+      const StateView b = worlds[t].state();
+      const std::size_t bytes = a.size() * sizeof(double);
+      ASSERT_EQ(std::memcmp(a.fx.data(), b.fx.data(), bytes), 0) << "step " << k << ", " << t + 1;
+      ASSERT_EQ(std::memcmp(a.fy.data(), b.fy.data(), bytes), 0) << "step " << k << ", " << t + 1;
+      ASSERT_EQ(std::memcmp(a.torque.data(), b.torque.data(), bytes), 0)
+          << "step " << k << ", " << t + 1;
+    }
+  }
+  ASSERT_GT(worlds[0].contacts().size(), 2048u);  // more than one chunk
+  EXPECT_EQ(worlds[0].state_hash(), worlds[2].state_hash());
 }
 
 TEST(Checkpoint, KeepsTheCurrentDefinitionAfterChanges) {

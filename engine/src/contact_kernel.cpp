@@ -28,6 +28,7 @@ struct alignas(64) Block {
   double wi[kBlock], wj[kBlock];    // omega_i, omega_j
   double hs[kBlock], hr[kBlock];    // history delta_s, delta_r (0 for a new contact)
   std::int32_t i[kBlock], j[kBlock], pair[kBlock];
+  std::uint8_t gathered[kBlock];  // KernelOutput::pair_gathered of the pair
   // Results.
   double nx[kBlock], ny[kBlock], delta[kBlock], fn[kBlock], ft[kBlock], mr[kBlock];
   double ds[kBlock], dr[kBlock], flags[kBlock], frac[kBlock], un[kBlock];
@@ -150,6 +151,15 @@ void contact_pass(const ContactParams& cp, const Source& body,
   out.sliding = out.rolling = 0;
   out.stiffness_excess = -INFINITY;
   if (pairs.empty()) return;
+  // The running results live in locals, written to `out` at the end: `out`
+  // may share a cache line with another thread's (the caller's array of
+  // outputs), and the compiler would store them at every contact (the
+  // contact stores could alias them): a two-thread pass ran ~40% longer.
+  std::size_t count = 0;
+  std::int64_t sliding = 0, rolling = 0;
+  OverlapReport worst = out.worst;
+  Contact* const contacts = out.contacts;
+  PairForce* const forces = out.forces;
   // Merge-join cursor into the previous contacts (both sorted by (i, j)),
   // unless the history comes by pair index.
   const PairHistory* hist_in = out.hist_in;
@@ -157,6 +167,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
   double* const tfx = out.total_fx;
   double* const tfy = out.total_fy;
   double* const tt = out.total_torque;
+  const std::uint8_t* const pair_gathered = out.pair_gathered;
   const Contact* hist = prev.data();
   const Contact* hist_end = prev.data() + prev.size();
   if (hist_in == nullptr) {
@@ -185,11 +196,15 @@ void contact_pass(const ContactParams& cp, const Source& body,
       const double ri = bi.radius, rj = bj.radius;
       const double sum_r = ri + rj;
       const double d2 = dx * dx + dy * dy;
-      if constexpr (!kDirect) out.forces[q] = {0.0, 0.0, 0.0, 0.0};
+      std::uint8_t gathered = 0;
+      if constexpr (kDirect) {
+        if (pair_gathered != nullptr) gathered = pair_gathered[q];
+      }
+      if (!kDirect || gathered != 0) forces[q] = {0.0, 0.0, 0.0, 0.0};
       const bool touching = d2 < sum_r * sum_r;
       if (touching && d2 == 0) [[unlikely]] {
         // Coincident centres have no normal; report them instead of a NaN.
-        out.worst = {INFINITY, i, j, 0.0};
+        worst = {INFINITY, i, j, 0.0};
         continue;
       }
       // This pair's history (delta_s, delta_r) if it was touching; a pair
@@ -218,6 +233,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       b.i[m] = i;
       b.j[m] = j;
       b.pair[m] = static_cast<std::int32_t>(q);
+      b.gathered[m] = gathered;
       m += touching ? 1 : 0;
     }
 
@@ -229,13 +245,13 @@ void contact_pass(const ContactParams& cp, const Source& body,
     std::int32_t cur_i = -1;
     double sum_x = 0, sum_y = 0, sum_t = 0;
     for (int k = 0; k < m; ++k) {
-      if (b.frac[k] > out.worst.fraction) out.worst = {b.frac[k], b.i[k], b.j[k], b.un[k]};
+      if (b.frac[k] > worst.fraction) worst = {b.frac[k], b.i[k], b.j[k], b.un[k]};
       const auto flags = static_cast<std::uint32_t>(b.flags[k]);
       if constexpr (kWithFailures) {
-        out.sliding += (flags & kSliding) ? 1 : 0;
-        out.rolling += (flags & kRolling) ? 1 : 0;
+        sliding += (flags & kSliding) ? 1 : 0;
+        rolling += (flags & kRolling) ? 1 : 0;
       }
-      Contact& c = out.contacts[out.count++];
+      Contact& c = contacts[count++];
       c.i = b.i[k];
       c.j = b.j[k];
       c.nx = b.nx[k];
@@ -265,12 +281,16 @@ void contact_pass(const ContactParams& cp, const Source& body,
         sum_x += b.fx[k];
         sum_y += b.fy[k];
         sum_t += b.ti[k];
+        // (A gathered i's sum is this pass's own scratch: never read.)
         const auto j = static_cast<std::size_t>(b.j[k]);
-        tfx[j] -= b.fx[k];
-        tfy[j] -= b.fy[k];
-        tt[j] += b.tj[k];
-      } else {
-        out.forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
+        if ((b.gathered[k] & 2) == 0) {
+          tfx[j] -= b.fx[k];
+          tfy[j] -= b.fy[k];
+          tt[j] += b.tj[k];
+        }
+      }
+      if (!kDirect || b.gathered[k] != 0) {
+        forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
       }
       if (hist_out != nullptr)
         hist_out[static_cast<std::size_t>(b.pair[k])] = {c.delta_s, c.delta_r};
@@ -284,6 +304,10 @@ void contact_pass(const ContactParams& cp, const Source& body,
     }
   }
   out.stiffness_excess = excess;
+  out.count = count;
+  out.sliding = sliding;
+  out.rolling = rolling;
+  out.worst = worst;
 }
 template <bool kF, bool kR, bool kT>
 void packed_pass(const ContactParams& cp, const KernelBody* bodies,

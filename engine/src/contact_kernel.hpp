@@ -96,18 +96,26 @@ struct PairHistory {
 };
 
 // Where a kernel call writes, and what it reports.
-struct KernelOutput {
-  Contact* contacts = nullptr;  // room for one contact per pair
-  PairForce* forces = nullptr;  // (pairs) one entry per candidate pair, in pair order
-  // Instead of `forces` (then not written), when the pass covers every pair
-  // of the list: the per-particle totals, zeroed by the caller, to which each
-  // touching pair adds its force and torques in pair order. A particle's
-  // total then sums its pairs (those where it is j come first: they have the
-  // smaller i) in the very order of the per-particle loop over `forces`, so
-  // the bits are the same.
+struct alignas(64) KernelOutput {  // own cache lines: one per thread
+  Contact* contacts = nullptr;     // room for one contact per pair
+  PairForce* forces = nullptr;     // (pairs) one entry per candidate pair, in pair order
+  // Instead of `forces` (then written only for the pairs of pair_gathered),
+  // when the pass covers every pair whose i is in a range of particles: the
+  // per-particle totals, zeroed by the caller, to which each touching pair
+  // adds its force and torques in pair order. A particle's total then sums
+  // its pairs (those where it is j come first: they have the smaller i) in
+  // the very order of the per-particle loop over `forces`, so the bits are
+  // the same, unless some of them are in an earlier pass: pair_gathered.
   double* total_fx = nullptr;
   double* total_fy = nullptr;
   double* total_torque = nullptr;
+  // Optional with the totals, indexed like forces: bit 0 (1) if the pair's
+  // i, bit 1 (2) if its j is a particle whose total the caller gathers from
+  // `forces` instead (it has pairs in an earlier pass, whose sums must come
+  // first). Such pairs write forces[q] (zero if not touching), and a pair
+  // adds nothing to its j's total if that j is gathered: a pass then writes
+  // only the totals of particles no other pass writes. Null: none gathered.
+  const std::uint8_t* pair_gathered = nullptr;
   // Optional, indexed like forces: the history written by the previous pass
   // over this very pair list (then `prev` is not searched), and where this
   // pass writes it (may be the same array: each entry is read before it is

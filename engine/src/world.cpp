@@ -95,6 +95,8 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   w.prev_contacts.reserve(6 * cap);
   w.pair_forces.reserve(8 * cap);
   w.pair_hist.reserve(8 * cap);
+  w.pair_gathered.reserve(8 * cap);
+  w.gathered.assign(cap, 0);
   w.bodies.resize(cap);
   w.escaped.reserve(cap);
   w.resize_thread_buffers();
@@ -318,6 +320,7 @@ void World::Impl::evaluate_contacts(double dt_history) {
   std::swap(contacts, prev_contacts);
   contacts.clear();
   contact_totals_direct = false;
+  totals_gathered = false;
   if (!def.effects.contacts) {
     pair_hist_version = ~std::uint64_t{0};
     return;
@@ -335,65 +338,77 @@ void World::Impl::evaluate_contacts(double dt_history) {
   // Grows only if the pair list outgrows its reservation.
   if (pair_forces.size() < pairs.size()) pair_forces.resize(pairs.size());
   if (pair_hist.size() < pairs.size()) pair_hist.resize(pairs.size());
+  if (pair_gathered.size() < pairs.size()) pair_gathered.resize(pairs.size());
   // The pair list is the one the history was written for: read it by index.
   const bool hist_valid = pair_hist_version == broadphase.version();
   // The omega dt bound for the dt of this step (set_dt and set_material may
   // have changed either since the last one).
   contact_params.max_stiffness_per_mass = (kMaxOmegaDt / def.dt) * (kMaxOmegaDt / def.dt);
 
-  // Candidate pairs are split into one contiguous chunk per thread; chunks
-  // are concatenated in order, so the contact list (and everything after it)
-  // is identical for any thread count.
-  constexpr int kMaxChunks = 64;
+  // Candidate pairs are split into one contiguous chunk per thread, of whole
+  // particles (see update_split); chunks are concatenated in order, so the
+  // contact list (and everything after it) is identical for any thread count.
   const int chunks = std::min(threads_for(pairs.size(), kMinParallelPairs), kMaxChunks);
   KernelOutput outs[kMaxChunks];
+  contact_totals_direct = true;
+  // Chunk 0 writes straight into the list (resize does not initialise).
+  contacts.resize(pairs.size());
   if (chunks == 1) {
-    // One chunk writes straight into the list (resize does not initialise).
-    contacts.resize(pairs.size());
-    outs[0].contacts = contacts.data();
-    // The totals straight from the pass (no per-pair forces to gather).
     std::fill_n(fx.begin(), n, 0.0);
     std::fill_n(fy.begin(), n, 0.0);
     std::fill_n(torque.begin(), n, 0.0);
+    outs[0].contacts = contacts.data();
     outs[0].total_fx = fx.data();
     outs[0].total_fy = fy.data();
     outs[0].total_torque = torque.data();
-    contact_totals_direct = true;
     outs[0].hist_in = hist_valid ? pair_hist.data() : nullptr;
     outs[0].hist_out = pair_hist.data();
     contact_pass(contact_params, bodies.data(), pairs, prev, dt_history, outs[0]);
     contacts.resize(outs[0].count);
   } else {
+    update_split(chunks, prev);
+    totals_gathered = split_gathers;
+    const std::int32_t* first_i = broadphase.first_of_i();
     std::size_t offsets[kMaxChunks + 1];
 #pragma omp parallel num_threads(chunks)
     {
       const int nt = omp_get_num_threads();
       for (int c = omp_get_thread_num(); c < chunks; c += nt) {
-        const std::size_t b =
-            pairs.size() * static_cast<std::size_t>(c) / static_cast<std::size_t>(chunks);
-        const std::size_t e =
-            pairs.size() * static_cast<std::size_t>(c + 1) / static_cast<std::size_t>(chunks);
-        auto& buf = chunk_contacts[static_cast<std::size_t>(c)];
-        outs[c].contacts = buf.data();
-        outs[c].forces = pair_forces.data() + b;
-        outs[c].hist_in = hist_valid ? pair_hist.data() + b : nullptr;
-        outs[c].hist_out = pair_hist.data() + b;
-        contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history,
-                     outs[c]);
+        const auto p0 = static_cast<std::size_t>(split[c]);
+        const auto p1 = static_cast<std::size_t>(split[c + 1]);
+        const auto b = static_cast<std::size_t>(first_i[p0]);
+        const auto e = static_cast<std::size_t>(first_i[p1]);
+        std::fill(fx.begin() + p0, fx.begin() + p1, 0.0);
+        std::fill(fy.begin() + p0, fy.begin() + p1, 0.0);
+        std::fill(torque.begin() + p0, torque.begin() + p1, 0.0);
+        KernelOutput& o = outs[c];
+        o.contacts = c == 0 ? contacts.data() : chunk_contacts[static_cast<std::size_t>(c)].data();
+        o.total_fx = fx.data();
+        o.total_fy = fy.data();
+        o.total_torque = torque.data();
+        o.pair_gathered = pair_gathered.data() + b;
+        o.forces = pair_forces.data() + b;
+        o.hist_in = hist_valid ? pair_hist.data() + b : nullptr;
+        o.hist_out = pair_hist.data() + b;
+        contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history, o);
       }
 #pragma omp barrier
-#pragma omp single
-      {
-        offsets[0] = 0;
-        for (int c = 0; c < chunks; ++c) offsets[c + 1] = offsets[c] + outs[c].count;
-        contacts.resize(offsets[chunks]);
-      }
+      // Every thread computes the offsets (cheaper than a single section and
+      // its second barrier); the list is resized after the region.
+      std::size_t at[kMaxChunks + 1];
+      at[0] = 0;
+      for (int c = 0; c < chunks; ++c) at[c + 1] = at[c] + outs[c].count;
+      if (omp_get_thread_num() == 0) std::copy(at, at + chunks + 1, offsets);
+      // The other chunks' contacts move behind chunk 0's, each by the
+      // thread that wrote them (whose cache holds them).
       for (int c = omp_get_thread_num(); c < chunks; c += nt) {
+        if (c == 0) continue;
         const auto& buf = chunk_contacts[static_cast<std::size_t>(c)];
         std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(outs[c].count),
-                  contacts.begin() + static_cast<std::ptrdiff_t>(offsets[c]));
+                  contacts.data() + at[c]);
       }
     }
+    contacts.resize(offsets[chunks]);  // shrinks: chunk 0's contacts stay
   }
   pair_hist_version = broadphase.version();
   OverlapReport w{};
@@ -408,6 +423,56 @@ void World::Impl::evaluate_contacts(double dt_history) {
   if (excess > 0) [[unlikely]] {
     report_stiffness();
   }
+}
+
+void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
+  if (split_chunks == chunks && split_version == broadphase.version() && split[chunks] == n) {
+    return;
+  }
+  const std::span<const Broadphase::Pair> pairs = broadphase.pairs();
+  const std::int32_t* first_i = broadphase.first_of_i();
+  const std::int32_t* first_j = broadphase.first_of_j();
+  const std::int32_t* by_j = broadphase.pairs_by_j();
+  // Chunks of about equal cost: a touching pair costs about three times a
+  // candidate that does not touch (the law and the records after the
+  // test); the last step's contacts tell which touch. Chunk c starts at the
+  // first particle at which c/chunks of the whole cost has gone before.
+  constexpr std::size_t kTouchingCost = 2;  // on top of the candidate's 1
+  const std::size_t total = pairs.size() + kTouchingCost * prev.size();
+  std::size_t cost = 0, k = 0;
+  int next = 1;
+  split[0] = 0;
+  for (std::int32_t p = 0; p < n && next < chunks; ++p) {
+    const auto s = static_cast<std::size_t>(p);
+    while (cost * static_cast<std::size_t>(chunks) >= total * static_cast<std::size_t>(next) &&
+           next < chunks) {
+      split[next++] = p;
+    }
+    std::size_t touching = 0;
+    for (; k < prev.size() && prev[k].i <= p; ++k) touching += prev[k].i == p ? 1 : 0;
+    cost += static_cast<std::size_t>(first_i[s + 1] - first_i[s]) + kTouchingCost * touching;
+  }
+  while (next < chunks) split[next++] = n;
+  split[chunks] = n;
+  // A particle is gathered if its first pair as j (the one with the
+  // smallest i) belongs to an earlier chunk.
+  split_gathers = false;
+  for (int c = 0; c < chunks; ++c) {
+    for (std::int32_t p = split[c]; p < split[c + 1]; ++p) {
+      const auto s = static_cast<std::size_t>(p);
+      const bool g = first_j[s] < first_j[s + 1] &&
+                     pairs[static_cast<std::size_t>(by_j[first_j[s]])].i < split[c];
+      gathered[s] = g ? 1 : 0;
+      split_gathers = split_gathers || g;
+    }
+  }
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    pair_gathered[q] =
+        static_cast<std::uint8_t>(gathered[static_cast<std::size_t>(pairs[q].i)] |
+                                  gathered[static_cast<std::size_t>(pairs[q].j)] << 1);
+  }
+  split_chunks = chunks;
+  split_version = broadphase.version();
 }
 
 void World::Impl::report_overlap(const OverlapReport& w) const {
@@ -491,13 +556,13 @@ void World::Impl::finish_forces(bool closing_kick) {
   // Each particle's total, in one fixed order: its contact forces in pair
   // order (the pairs where it is j come first: they have the smaller i),
   // then gravity, then drag; then, in the same pass, the closing half-kick.
-  // This is exactly the order of a serial loop over the sorted contacts. A
-  // one-chunk contact pass has already summed the contact forces in that
-  // order (contact_totals_direct: the by-j gather of pair forces gone, a
-  // one-thread contacts-only step ~6% cheaper); otherwise they are gathered
-  // here.
+  // This is exactly the order of a serial loop over the sorted contacts. The
+  // contact pass has already summed the contact forces in that order
+  // (contact_totals_direct: a one-thread contacts-only step ~6% cheaper than
+  // gathering pair forces here), except for the gathered particles.
   const bool with_contacts = def.effects.contacts;
-  const bool direct = contact_totals_direct;  // the contact pass summed them already
+  const bool direct = contact_totals_direct;
+  const std::uint8_t* gather = totals_gathered ? gathered.data() : nullptr;
   const GravityMode gravity = def.effects.gravity;
   const double ug_x = def.effects.uniform_gravity[0], ug_y = def.effects.uniform_gravity[1];
   const double drag = def.effects.viscous_damping;
@@ -524,7 +589,7 @@ void World::Impl::finish_forces(bool closing_kick) {
     const double* __restrict pgy = gay.data();
     for (std::size_t s = b; s < e; ++s) {
       double f_x = 0, f_y = 0, t = 0;
-      if (direct) {
+      if (direct && (gather == nullptr || gather[s] == 0)) {
         f_x = pfx[s];
         f_y = pfy[s];
         t = pt[s];

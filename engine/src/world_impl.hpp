@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -65,14 +66,27 @@ struct World::Impl {
   // double buffer the merge-join reads from.
   ContactList contacts;  // (n_contacts)
   ContactList prev_contacts;
-  // Per-thread kernel output, concatenated in chunk order (threads x reserve).
+  // Contacts of the chunks after the first (which writes into `contacts`),
+  // concatenated in chunk order (threads x reserve).
   std::vector<std::vector<Contact>> chunk_contacts;
-  // Force of each candidate pair on its members (broadphase pairs), summed
-  // per particle by finish_forces().
+  // The contact pass sums each particle's contact forces into fx, fy, torque
+  // itself (contact_totals_direct), in chunks of whole particles: chunk c
+  // takes the pairs whose i is in [split[c], split[c + 1]) (contiguous: pairs
+  // are sorted by i). A particle with pairs in an earlier chunk (few: those
+  // next to the split in space, ids being numbered in space) is `gathered`:
+  // finish_forces() sums its pair forces from pair_forces, in the same
+  // order. The split and the flags follow the pair list (split_version).
+  static constexpr int kMaxChunks = 64;
+  int split_chunks = 0;  // 0: no split computed
+  std::uint64_t split_version = 0;
+  std::int32_t split[kMaxChunks + 1] = {};
+  bool split_gathers = false;               // some particle is gathered
+  std::vector<std::uint8_t> gathered;       // (capacity) 1: total from pair_forces
+  std::vector<std::uint8_t> pair_gathered;  // (pairs) KernelOutput::pair_gathered
+  // Force of each candidate pair of a gathered particle on its members.
   std::vector<PairForce> pair_forces;
-  // The last contact pass covered all pairs in one chunk and summed the
-  // contact forces into fx, fy, torque itself (pair_forces not written).
-  bool contact_totals_direct = false;
+  bool contact_totals_direct = false;  // fx, fy, torque hold the pass's sums
+  bool totals_gathered = false;        // ... except those of the gathered particles
   // Spring history per candidate pair, written by the last contact pass
   // over the broadphase's pair list of version pair_hist_version.
   std::vector<PairHistory> pair_hist;
@@ -99,6 +113,8 @@ struct World::Impl {
   void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick);
   void update_broadphase();
   void evaluate_contacts(double dt_history);
+  // split, gathered, pair_gathered for this pair list (prev: the last contacts)
+  void update_split(int chunks, std::span<const Contact> prev);
   void refresh_gravity();
   void finish_forces(bool closing_kick);
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
