@@ -141,9 +141,12 @@ struct ArraySource {
 // 3-8% with spatially numbered ones; 24 instead of 8 changed nothing).
 constexpr std::size_t kPrefetch = 8;
 
-// kDirect: out.total_* instead of out.forces (a template parameter, so that
-// neither loop carries the other's branch).
-template <bool kWithFriction, bool kWithRolling, bool kWithFailures, bool kDirect, class Source>
+// Where the forces go (a template parameter, so that no loop carries
+// another's branches): out.forces, out.total_*, or out.total_* with the
+// pairs of out.pair_gathered also in out.forces.
+enum class Sink { kPairForces, kTotals, kTotalsAndGathered };
+
+template <bool kWithFriction, bool kWithRolling, bool kWithFailures, Sink kSink, class Source>
 void contact_pass(const ContactParams& cp, const Source& body,
                   std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
                   double dt_h, KernelOutput& out) {
@@ -168,6 +171,8 @@ void contact_pass(const ContactParams& cp, const Source& body,
   double* const tfy = out.total_fy;
   double* const tt = out.total_torque;
   const std::uint8_t* const pair_gathered = out.pair_gathered;
+  constexpr bool kDirect = kSink != Sink::kPairForces;
+  constexpr bool kGathered = kSink == Sink::kTotalsAndGathered;
   const Contact* hist = prev.data();
   const Contact* hist_end = prev.data() + prev.size();
   if (hist_in == nullptr) {
@@ -197,9 +202,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       const double sum_r = ri + rj;
       const double d2 = dx * dx + dy * dy;
       std::uint8_t gathered = 0;
-      if constexpr (kDirect) {
-        if (pair_gathered != nullptr) gathered = pair_gathered[q];
-      }
+      if constexpr (kGathered) gathered = pair_gathered[q];
       if (!kDirect || gathered != 0) forces[q] = {0.0, 0.0, 0.0, 0.0};
       const bool touching = d2 < sum_r * sum_r;
       if (touching && d2 == 0) [[unlikely]] {
@@ -233,7 +236,7 @@ void contact_pass(const ContactParams& cp, const Source& body,
       b.i[m] = i;
       b.j[m] = j;
       b.pair[m] = static_cast<std::int32_t>(q);
-      b.gathered[m] = gathered;
+      if constexpr (kGathered) b.gathered[m] = gathered;
       m += touching ? 1 : 0;
     }
 
@@ -283,13 +286,13 @@ void contact_pass(const ContactParams& cp, const Source& body,
         sum_t += b.ti[k];
         // (A gathered i's sum is this pass's own scratch: never read.)
         const auto j = static_cast<std::size_t>(b.j[k]);
-        if ((b.gathered[k] & 2) == 0) {
+        if (!kGathered || (b.gathered[k] & 2) == 0) {
           tfx[j] -= b.fx[k];
           tfy[j] -= b.fy[k];
           tt[j] += b.tj[k];
         }
       }
-      if (!kDirect || b.gathered[k] != 0) {
+      if (!kDirect || (kGathered && b.gathered[k] != 0)) {
         forces[static_cast<std::size_t>(b.pair[k])] = {b.fx[k], b.fy[k], b.ti[k], b.tj[k]};
       }
       if (hist_out != nullptr)
@@ -313,10 +316,13 @@ template <bool kF, bool kR, bool kT>
 void packed_pass(const ContactParams& cp, const KernelBody* bodies,
                  std::span<const Broadphase::Pair> pairs, std::span<const Contact> prev,
                  double dt_h, KernelOutput& out) {
-  if (out.total_fx != nullptr) {
-    contact_pass<kF, kR, kT, true>(cp, PackedSource{bodies}, pairs, prev, dt_h, out);
+  const PackedSource src{bodies};
+  if (out.total_fx == nullptr) {
+    contact_pass<kF, kR, kT, Sink::kPairForces>(cp, src, pairs, prev, dt_h, out);
+  } else if (out.pair_gathered == nullptr) {
+    contact_pass<kF, kR, kT, Sink::kTotals>(cp, src, pairs, prev, dt_h, out);
   } else {
-    contact_pass<kF, kR, kT, false>(cp, PackedSource{bodies}, pairs, prev, dt_h, out);
+    contact_pass<kF, kR, kT, Sink::kTotalsAndGathered>(cp, src, pairs, prev, dt_h, out);
   }
 }
 
@@ -332,7 +338,7 @@ void array_kernel(const ContactParams& cp, const KernelParticles& p,
     KernelOutput out;
     out.contacts = contacts + *count;
     out.forces = forces;
-    contact_pass<kF, kR, kT, false>(
+    contact_pass<kF, kR, kT, Sink::kPairForces>(
         cp, ArraySource{p}, pairs.subspan(b, std::min<std::size_t>(kBlock, pairs.size() - b)), prev,
         dt_h, out);
     *count += out.count;
