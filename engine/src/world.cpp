@@ -238,9 +238,7 @@ int World::Impl::threads_for(std::size_t items, std::size_t min_items) const {
 void World::Impl::resize_thread_buffers() {
   const auto t = static_cast<std::size_t>(std::max(def.threads, 1));
   const auto cap = static_cast<std::size_t>(def.capacity);
-  chunk_contacts.resize(t);
   escaped_by_thread.resize(t);
-  for (auto& c : chunk_contacts) c.resize(6 * cap);
   for (auto& e : escaped_by_thread) e.reserve(cap);
 }
 
@@ -317,7 +315,12 @@ void World::Impl::update_broadphase() {
 }
 
 void World::Impl::evaluate_contacts(double dt_history) {
-  std::swap(contacts, prev_contacts);
+  // The pair list is the one the history was written for: read it by index.
+  const bool hist_valid = pair_hist_version == broadphase.version();
+  // Otherwise the history comes from the last contacts (merge-joined), kept
+  // in prev_contacts; else the list is rewritten in place (one buffer, not
+  // two, in the cache).
+  if (!hist_valid) std::swap(contacts, prev_contacts);
   contacts.clear();
   contact_totals_direct = false;
   totals_gathered = false;
@@ -339,8 +342,6 @@ void World::Impl::evaluate_contacts(double dt_history) {
   if (pair_forces.size() < pairs.size()) pair_forces.resize(pairs.size());
   if (pair_hist.size() < pairs.size()) pair_hist.resize(pairs.size());
   if (pair_gathered.size() < pairs.size()) pair_gathered.resize(pairs.size());
-  // The pair list is the one the history was written for: read it by index.
-  const bool hist_valid = pair_hist_version == broadphase.version();
   // The omega dt bound for the dt of this step (set_dt and set_material may
   // have changed either since the last one).
   contact_params.max_stiffness_per_mass = (kMaxOmegaDt / def.dt) * (kMaxOmegaDt / def.dt);
@@ -369,20 +370,34 @@ void World::Impl::evaluate_contacts(double dt_history) {
     update_split(chunks, prev);
     totals_gathered = split_gathers;
     const std::int32_t* first_i = broadphase.first_of_i();
-    std::size_t offsets[kMaxChunks + 1];
+    // Chunk c writes its contacts in place from its first pair's index on
+    // (it has at most as many contacts as pairs), so that the list needs no
+    // buffer per chunk; afterwards each chunk's contacts move down behind
+    // the previous chunk's. A move only writes below its own source and
+    // above the earlier chunks' destinations, so moves in chunk order are
+    // safe; with two chunks the one move is made by the thread that wrote
+    // them (its cache holds them) in the parallel region.
+    auto first_pair = [&](int c) { return static_cast<std::size_t>(first_i[split[c]]); };
+    auto move_down = [&](int c, std::size_t to) {
+      Contact* base = contacts.data();
+      const std::size_t from = first_pair(c);
+      if (to != from) std::copy(base + from, base + from + outs[c].count, base + to);
+    };
+    int team = 1;
 #pragma omp parallel num_threads(chunks)
     {
       const int nt = omp_get_num_threads();
-      for (int c = omp_get_thread_num(); c < chunks; c += nt) {
+      const int t = omp_get_thread_num();
+      if (t == 0) team = nt;
+      for (int c = t; c < chunks; c += nt) {
         const auto p0 = static_cast<std::size_t>(split[c]);
         const auto p1 = static_cast<std::size_t>(split[c + 1]);
-        const auto b = static_cast<std::size_t>(first_i[p0]);
-        const auto e = static_cast<std::size_t>(first_i[p1]);
+        const std::size_t b = first_pair(c), e = first_pair(c + 1);
         std::fill(fx.begin() + p0, fx.begin() + p1, 0.0);
         std::fill(fy.begin() + p0, fy.begin() + p1, 0.0);
         std::fill(torque.begin() + p0, torque.begin() + p1, 0.0);
         KernelOutput& o = outs[c];
-        o.contacts = c == 0 ? contacts.data() : chunk_contacts[static_cast<std::size_t>(c)].data();
+        o.contacts = contacts.data() + b;
         o.total_fx = fx.data();
         o.total_fy = fy.data();
         o.total_torque = torque.data();
@@ -392,23 +407,17 @@ void World::Impl::evaluate_contacts(double dt_history) {
         o.hist_out = pair_hist.data() + b;
         contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history, o);
       }
+      if (chunks == 2 && nt == 2) {
 #pragma omp barrier
-      // Every thread computes the offsets (cheaper than a single section and
-      // its second barrier); the list is resized after the region.
-      std::size_t at[kMaxChunks + 1];
-      at[0] = 0;
-      for (int c = 0; c < chunks; ++c) at[c + 1] = at[c] + outs[c].count;
-      if (omp_get_thread_num() == 0) std::copy(at, at + chunks + 1, offsets);
-      // The other chunks' contacts move behind chunk 0's, each by the
-      // thread that wrote them (whose cache holds them).
-      for (int c = omp_get_thread_num(); c < chunks; c += nt) {
-        if (c == 0) continue;
-        const auto& buf = chunk_contacts[static_cast<std::size_t>(c)];
-        std::copy(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(outs[c].count),
-                  contacts.data() + at[c]);
+        if (t == 1) move_down(1, outs[0].count);
       }
     }
-    contacts.resize(offsets[chunks]);  // shrinks: chunk 0's contacts stay
+    std::size_t count = outs[0].count;
+    for (int c = 1; c < chunks; ++c) {
+      if (!(chunks == 2 && team == 2)) move_down(c, count);
+      count += outs[c].count;
+    }
+    contacts.resize(count);  // shrinks: the moved contacts stay
   }
   pair_hist_version = broadphase.version();
   OverlapReport w{};

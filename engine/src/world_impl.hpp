@@ -62,13 +62,11 @@ struct World::Impl {
   std::vector<double> gax, gay;
 
   // Contacts touching after the last force evaluation, sorted by (i, j);
-  // holds the history variables (delta_s, delta_r). prev_contacts is the
-  // double buffer the merge-join reads from.
+  // holds the history variables (delta_s, delta_r). prev_contacts holds the
+  // last contacts while a new pair list's history is merge-joined from them
+  // (the two swap only then; see evaluate_contacts).
   ContactList contacts;  // (n_contacts)
   ContactList prev_contacts;
-  // Contacts of the chunks after the first (which writes into `contacts`),
-  // concatenated in chunk order (threads x reserve).
-  std::vector<std::vector<Contact>> chunk_contacts;
   // The contact pass sums each particle's contact forces into fx, fy, torque
   // itself (contact_totals_direct), in chunks of whole particles: chunk c
   // takes the pairs whose i is in [split[c], split[c + 1]) (contiguous: pairs
