@@ -11,6 +11,7 @@
 #include <numbers>
 #include <vector>
 
+#include "broadphase.hpp"
 #include "rubble/binary_collision.hpp"
 #include "rubble/error.hpp"
 #include "rubble/world.hpp"
@@ -364,6 +365,136 @@ TEST(World, BitwiseIdenticalForOneAndTwoThreads) {
     hashes[t - 1] = w.state_hash();
   }
   EXPECT_EQ(hashes[0], hashes[1]);
+}
+
+TEST(World, BitwiseIdenticalForAnyBroadphaseMargin) {
+  // The margin (and the near list's skin, 0.4 margins) only decides which
+  // pairs that do not touch are also tested: the forces are the same bits.
+  // 0.05 m: the near list is rebuilt every few steps; 2 m: rarely.
+  std::vector<std::uint64_t> hashes;
+  for (double margin : {0.05, 0.25, 2.0}) {
+    WorldDef def = free_def(400, 5e-3);
+    def.broadphase_margin = margin;
+    World w(def);
+    fill_random(w, 400, 5);
+    w.step(600);
+    if (margin < 0.1) {
+      ASSERT_GT(w.counters().proxy_moves, 400);  // the wide list changed
+    }
+    hashes.push_back(w.state_hash());
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+  EXPECT_EQ(hashes[1], hashes[2]);
+}
+
+TEST(Broadphase, NearListHoldsEveryTouchingPairAsParticlesMove) {
+  // Disks that fly through one another (no forces: the worst case for a
+  // pair list), updated as World::step does: escaped() while moving, then
+  // update_escaped(). After every update each touching pair must be listed
+  // (brute force), the list must be sorted, within the wide list, and its
+  // index must match it.
+  constexpr int kN = 300;
+  std::vector<double> x(kN), y(kN), r(kN), vx(kN), vy(kN);
+  std::uint64_t s = 99;
+  auto next = [&s] {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(s >> 11) * 0x1.0p-53;
+  };
+  for (int k = 0; k < kN; ++k) {
+    r[k] = (k % 2) ? 2.5 : 5.0;
+    x[k] = 10.2 * (k % 17) + next();
+    y[k] = 10.2 * (k / 17) + next();
+    vx[k] = 0.06 * (next() - 0.5);
+    vy[k] = 0.06 * (next() - 0.5);
+  }
+  Broadphase bp;
+  bp.reserve(kN);
+  bp.set_margin(0.25);
+  bp.update(x.data(), y.data(), r.data(), kN);
+  int rebuilds = 0, touching_seen = 0;
+  std::vector<std::int32_t> escaped;
+  for (int step = 0; step < 400; ++step) {
+    escaped.clear();
+    for (int k = 0; k < kN; ++k) {
+      x[k] += vx[k];
+      y[k] += vy[k];
+      if (bp.escaped(k, x[k], y[k])) escaped.push_back(k);
+    }
+    const std::uint64_t before = bp.version();
+    bp.update_escaped(x.data(), y.data(), r.data(), kN, escaped);
+    rebuilds += bp.version() != before ? 1 : 0;
+    const auto pairs = bp.pairs();
+    const auto wide = bp.wide_pairs();
+    auto less = [](const Broadphase::Pair& a, const Broadphase::Pair& b) {
+      return a.i != b.i ? a.i < b.i : a.j < b.j;
+    };
+    ASSERT_TRUE(std::is_sorted(pairs.begin(), pairs.end(), less));
+    for (const auto& c : pairs) {
+      ASSERT_TRUE(std::binary_search(wide.begin(), wide.end(), c, less)) << c.i << " " << c.j;
+    }
+    for (int i = 0; i < kN; ++i) {
+      for (int j = i + 1; j < kN; ++j) {
+        const double dx = x[j] - x[i], dy = y[j] - y[i], sr = r[i] + r[j];
+        if (dx * dx + dy * dy >= sr * sr) continue;
+        ++touching_seen;
+        ASSERT_TRUE(std::binary_search(pairs.begin(), pairs.end(), Broadphase::Pair{i, j}, less))
+            << "step " << step << ": touching pair (" << i << ", " << j << ") not listed";
+      }
+    }
+    const std::int32_t* fi = bp.first_of_i();
+    const std::int32_t* fj = bp.first_of_j();
+    const std::int32_t* by_j = bp.pairs_by_j();
+    ASSERT_EQ(fi[kN], static_cast<std::int32_t>(pairs.size()));
+    ASSERT_EQ(fj[kN], static_cast<std::int32_t>(pairs.size()));
+    for (int p = 0; p < kN; ++p) {
+      for (std::int32_t q = fi[p]; q < fi[p + 1]; ++q) ASSERT_EQ(pairs[q].i, p);
+      for (std::int32_t q = fj[p]; q < fj[p + 1]; ++q) {
+        ASSERT_EQ(pairs[by_j[q]].j, p);
+        if (q > fj[p]) {
+          ASSERT_LT(by_j[q - 1], by_j[q]);
+        }
+      }
+    }
+  }
+  // 0.03 m per step against a 0.1 m skin: rebuilt every few steps, not
+  // every step.
+  EXPECT_GT(rebuilds, 20);
+  EXPECT_LT(rebuilds, 300);
+  EXPECT_GT(touching_seen, 1000);
+}
+
+TEST(Broadphase, DisksApproachingHeadOnAreListedBeforeTheyTouch) {
+  // Two disks (r = 5 m, gap 0.55 m: not even wide pairs at first, margin
+  // 0.25 m) close in at 7.1 mm per step each; the near list (skin 0.1 m) is
+  // rebuilt every 7 steps (49.7 mm moved), the fifth time at 248.5 mm, when
+  // the gap is 53 mm but both disks are still inside their fat boxes, whose
+  // facing sides then overlap by nothing: only re-fattening the boxes of
+  // particles within half a skin of their side makes the pair wide, and so
+  // near, before it touches (at 275 mm, before the sixth rebuild).
+  constexpr double kStep = 0.0071;
+  double x[2] = {0.0, 10.55}, y[2] = {0.0, 0.0};
+  const double r[2] = {5.0, 5.0};
+  Broadphase bp;
+  bp.reserve(2);
+  bp.set_margin(0.25);
+  bp.update(x, y, r, 2);
+  ASSERT_TRUE(bp.wide_pairs().empty());
+  bool touched = false;
+  std::vector<std::int32_t> escaped;
+  for (int step = 0; step < 60; ++step) {
+    x[0] += kStep;
+    x[1] -= kStep;
+    escaped.clear();
+    for (int k = 0; k < 2; ++k) {
+      if (bp.escaped(k, x[k], y[k])) escaped.push_back(k);
+    }
+    bp.update_escaped(x, y, r, 2, escaped);
+    if (x[1] - x[0] < r[0] + r[1]) {
+      touched = true;
+      ASSERT_EQ(bp.pairs().size(), 1u) << "step " << step;
+    }
+  }
+  EXPECT_TRUE(touched);
 }
 
 TEST(World, StepDoesNotAllocateOnceWarm) {

@@ -41,9 +41,12 @@ void Broadphase::reserve(int capacity) {
   hi_x_.assign(c, 0);
   hi_y_.assign(c, 0);
   moved_flag_.assign(c, 0);
+  anchor_x_.assign(c, 0);
+  anchor_y_.assign(c, 0);
   moved_.reserve(c);
   hits_.reserve(256);
   // A dense packing has ~3 contacts and a few near neighbours per particle.
+  wide_.reserve(8 * c);
   pairs_.reserve(8 * c);
   kept_.reserve(8 * c);
   fresh_.reserve(8 * c);
@@ -59,7 +62,9 @@ void Broadphase::clear() {
     proxy_[p] = -1;
   }
   n_ = 0;
+  wide_.clear();
   pairs_.clear();
+  reach2_ = -1;
   ++version_;
   pairs_by_j_.clear();
   std::fill(first_of_i_.begin(), first_of_i_.end(), 0);
@@ -81,19 +86,47 @@ bool Broadphase::QueryCallback(std::int32_t proxy_id) {
 }
 
 int Broadphase::update(const double* x, const double* y, const double* r, int n) {
-  // Find the particles whose disk left its fat box, in ascending order (which
-  // keeps every later step deterministic).
-  moved_.clear();
-  for (int p = 0; p < std::min(n, n_); ++p) {
-    if (escaped(p, x[p], y[p], r[p])) moved_.push_back(p);
-  }
-  return apply_moves(x, y, r, n);
+  bool any = n != n_ || reach2_ < 0;
+  for (int p = 0; p < std::min(n, n_) && !any; ++p) any = escaped(p, x[p], y[p]);
+  return any ? rebuild(x, y, r, n) : 0;
 }
 
 int Broadphase::update_escaped(const double* x, const double* y, const double* r, int n,
                                std::span<const std::int32_t> escaped) {
-  moved_.assign(escaped.begin(), escaped.end());
-  return apply_moves(x, y, r, n);
+  const bool any = n != n_ || reach2_ < 0 || !escaped.empty();
+  return any ? rebuild(x, y, r, n) : 0;
+}
+
+int Broadphase::rebuild(const double* x, const double* y, const double* r, int n) {
+  // The skin, and how far a particle may move before the next rebuild: two
+  // particles that each moved by at most half the skin closed a gap by at
+  // most the skin (0.49 instead of 0.5: no rounding can let a pair slip).
+  const double skin = 0.4 * margin_;
+  const double half = 0.5 * skin;
+  reach2_ = (0.49 * skin) * (0.49 * skin);
+  // 1. The particles whose disk grown by half the skin left its fat box, in
+  // ascending order (which keeps every later step deterministic): then two
+  // disks closer than the skin have overlapping fat boxes.
+  moved_.clear();
+  for (int p = 0; p < std::min(n, n_); ++p) {
+    const double e = r[p] + half;
+    if (x[p] - e < lo_x_[p] || x[p] + e > hi_x_[p] || y[p] - e < lo_y_[p] || y[p] + e > hi_y_[p]) {
+      moved_.push_back(p);
+    }
+  }
+  const int moved = apply_moves(x, y, r, n);
+  // 2. The near list: the wide pairs with a gap below the skin.
+  pairs_.clear();
+  for (const Pair& c : wide_) {
+    const auto i = static_cast<std::size_t>(c.i), j = static_cast<std::size_t>(c.j);
+    const double dx = x[j] - x[i], dy = y[j] - y[i];
+    const double reach = r[i] + r[j] + skin;
+    if (dx * dx + dy * dy < reach * reach) pairs_.push_back(c);
+  }
+  std::copy(x, x + n, anchor_x_.begin());
+  std::copy(y, y + n, anchor_y_.begin());
+  rebuild_index(n);
+  return moved;
 }
 
 int Broadphase::apply_moves(const double* x, const double* y, const double* r, int n) {
@@ -131,15 +164,14 @@ int Broadphase::apply_moves(const double* x, const double* y, const double* r, i
   // 3. Old candidates survive unless one side moved (then `fresh_` already has
   // them if they still overlap).
   kept_.clear();
-  for (const Pair& c : pairs_) {
+  for (const Pair& c : wide_) {
     if (!moved_flag_[c.i] && !moved_flag_[c.j]) kept_.push_back(c);
   }
   for (int p : moved_) moved_flag_[p] = 0;
 
   // 4. Merge the two sorted, disjoint lists.
-  pairs_.resize(kept_.size() + fresh_.size());
-  std::merge(kept_.begin(), kept_.end(), fresh_.begin(), fresh_.end(), pairs_.begin(), pair_less);
-  rebuild_index(n);
+  wide_.resize(kept_.size() + fresh_.size());
+  std::merge(kept_.begin(), kept_.end(), fresh_.begin(), fresh_.end(), wide_.begin(), pair_less);
   return static_cast<int>(moved_.size());
 }
 

@@ -1,16 +1,30 @@
-// broadphase.hpp — candidate pairs from Box2D's dynamic AABB tree.
+// broadphase.hpp — candidate pairs from Box2D's dynamic AABB tree, kept in
+// two levels.
 //
-// Each particle owns a fattened AABB (its disk grown by a margin). A proxy is
-// re-inserted only when the particle's disk leaves its fat box, so in a
-// settled aggregate almost nothing moves and the candidate list is reused.
-// The list is a sorted array of (i, j), i < j, holding exactly the pairs
-// whose fat boxes overlap: its content and order never depend on the tree's
-// internals, only on the fat boxes, which are a deterministic function of the
-// trajectory. The tree (float AABBs) is only an accelerator whose queries are
-// filtered by the exact double-precision test.
+// Wide level: each particle owns a fattened AABB (its disk grown by a
+// margin). A proxy is re-inserted only when the particle leaves its fat box,
+// so in a settled aggregate almost nothing moves in the tree. The wide list
+// holds exactly the pairs whose fat boxes overlap.
 //
-// Alongside the list it keeps an index of it by particle (rebuilt only when
-// the list changes): the pairs where p is the first member are the
+// Near level (pairs()): the wide pairs whose gap was below a skin (0.4
+// margins) when the list was last built, from which no particle has since
+// moved by more than half the skin: then no pair outside it can touch. It
+// is rebuilt when one has (escaped()), from the wide list, which is brought
+// up to date first (a particle whose disk grown by half the skin left its fat
+// box is re-fattened, so that every pair with a gap below the skin is wide).
+// The near list is what the contact stage loops over: ~30% fewer pairs
+// than the wide one in a settled aggregate.
+//
+// Both lists are sorted arrays of (i, j), i < j, whose content and order
+// never depend on the tree's internals, only on the fat boxes and the
+// positions at the rebuilds, which are deterministic functions of the
+// trajectory. The tree (float AABBs) is only an accelerator whose queries
+// are filtered by the exact double-precision test. And since a pair that
+// does not touch contributes nothing, the forces are the same bits for any
+// margin or skin.
+//
+// Alongside the near list it keeps an index of it by particle (rebuilt only
+// when the list changes): the pairs where p is the first member are the
 // contiguous range [first_of_i(p), first_of_i(p + 1)), and the pairs where p
 // is the second member are listed, in ascending pair order, at
 // [first_of_j(p), first_of_j(p + 1)) of pairs_by_j(). This lets the force
@@ -38,24 +52,28 @@ class Broadphase {
   // rebuilds the tree and the pair list from scratch.
   void clear();
 
-  // Moves the proxies of particles that left their fat boxes, inserts new
-  // particles (ids >= the previous n) and updates the pair list. Returns the
-  // number of proxies (re)inserted.
+  // If a particle escaped (see escaped()) or new particles were added (ids
+  // >= the previous n): brings the wide list up to date (moving the proxies
+  // of particles that left their fat boxes, inserting the new ones) and
+  // rebuilds the near list. Returns the number of proxies (re)inserted.
   int update(const double* x, const double* y, const double* r, int n);
   // The same, given the particles that escaped (ascending ids, found by the
-  // caller with escaped() while it moved them); new particles are found here.
+  // caller with escaped() while it moved them; new particles are found here).
   int update_escaped(const double* x, const double* y, const double* r, int n,
                      std::span<const std::int32_t> escaped);
 
-  // Whether particle p's disk (centre x, y, radius r) left its fat box. Only
-  // for p below the n of the last update.
-  bool escaped(int p, double x, double y, double r) const {
-    return x - r < lo_x_[p] || x + r > hi_x_[p] || y - r < lo_y_[p] || y + r > hi_y_[p];
+  // Whether particle p (now at x, y) moved by more than half the skin since
+  // the near list was built. Only for p below the n of the last update.
+  bool escaped(int p, double x, double y) const {
+    const double dx = x - anchor_x_[p], dy = y - anchor_y_[p];
+    return dx * dx + dy * dy > reach2_;
   }
   // Particles that have a proxy (the n of the last update).
   int size() const { return n_; }
 
+  // The near list (see above); the wide one, for tests.
   std::span<const Pair> pairs() const { return pairs_; }
+  std::span<const Pair> wide_pairs() const { return wide_; }
   // Changes whenever pairs() does (a new list, even if equal): data kept per
   // pair by a caller is valid while the version it was written at is.
   std::uint64_t version() const { return version_; }
@@ -73,18 +91,22 @@ class Broadphase {
            lo_y_[b] <= hi_y_[a];
   }
   void set_fat_box(int p, double x, double y, double r);
-  // Re-fattens moved_ (and inserts new particles), then rebuilds the pairs.
+  // Re-fattens moved_ (and inserts new particles), then updates wide_.
   int apply_moves(const double* x, const double* y, const double* r, int n);
+  // Brings the wide list up to date, then builds the near list and its index.
+  int rebuild(const double* x, const double* y, const double* r, int n);
   void rebuild_index(int n);
 
   double margin_ = 0;
   b2DynamicTree tree_;
-  std::vector<std::int32_t> proxy_;                    // (capacity) tree proxy of each particle
-  std::vector<double> lo_x_, lo_y_, hi_x_, hi_y_;      // (capacity) fat boxes
-  std::vector<std::uint8_t> moved_flag_;               // (capacity)
-  std::vector<std::int32_t> moved_;                    // particles moved this update
-  std::vector<std::int32_t> hits_;                     // query scratch
-  std::vector<Pair> pairs_, kept_, fresh_;             // sorted pair lists and scratch
+  std::vector<std::int32_t> proxy_;                // (capacity) tree proxy of each particle
+  std::vector<double> lo_x_, lo_y_, hi_x_, hi_y_;  // (capacity) fat boxes
+  std::vector<std::uint8_t> moved_flag_;           // (capacity)
+  std::vector<std::int32_t> moved_;                // particles moved this update
+  std::vector<std::int32_t> hits_;                 // query scratch
+  std::vector<Pair> wide_, pairs_, kept_, fresh_;  // sorted pair lists and scratch
+  std::vector<double> anchor_x_, anchor_y_;        // (capacity) positions at the near build
+  double reach2_ = -1;  // squared distance a particle may move before a rebuild (< 0: none built)
   std::vector<std::int32_t> first_of_i_, first_of_j_;  // (capacity + 1) pair index offsets
   std::vector<std::int32_t> pairs_by_j_;               // (pairs) pair ids grouped by j
   std::uint64_t version_ = 0;                          // see version()

@@ -286,7 +286,7 @@ void World::Impl::kick_drift(double h, double dt) {
           }
           for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
             const int p = static_cast<int>(s);
-            if (broadphase.escaped(p, px[s], py[s], pr[s])) [[unlikely]] {
+            if (broadphase.escaped(p, px[s], py[s])) [[unlikely]] {
               esc.push_back(p);
             }
           }

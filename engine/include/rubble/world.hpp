@@ -77,7 +77,10 @@ struct WorldDef {
   int threads = 1;  // worker threads (results are identical for any count)
   double gravitational_constant = kGravitationalConstant;
   // Broadphase margin (m) by which AABBs are fattened; <= 0 picks
-  // 0.1 * the smallest radius when the first step runs.
+  // 0.1 * the smallest radius when the first step runs. The contact stage
+  // tests the pairs closer than 0.4 margins, a list rebuilt when a particle
+  // has moved by 0.2 margins. A speed knob only: any margin gives the same
+  // bits.
   double broadphase_margin = 0.0;
 };
 
