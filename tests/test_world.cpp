@@ -526,17 +526,28 @@ TEST(World, RejectsBadDefinitionsAndParticles) {
 
 TEST(World, TooLargeDtIsReportedWithPairAndSafeDt) {
   // 10 m spheres at 5 m/s need dt ~ 1e-3 s; 0.5 s drives them 2.5 m deep.
-  World w(free_def(2, 0.5, 1.0));
-  w.add_particle({.x = -5.01, .radius = 5, .vx = 2.5});
-  w.add_particle({.x = 5.01, .radius = 5, .vx = -2.5});
-  try {
-    w.step(100);
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("particles 0 and 1"), std::string::npos) << m;
-    EXPECT_NE(m.find("safe dt"), std::string::npos) << m;
-    EXPECT_NE(m.find("step "), std::string::npos) << m;
+  // Also with tree gravity on two threads, where the contact stage runs on
+  // the second thread while the first builds the tree: the error must
+  // still reach the caller.
+  for (const bool tree_on_two_threads : {false, true}) {
+    WorldDef def = free_def(2, 0.5, 1.0);
+    if (tree_on_two_threads) {
+      def.threads = 2;
+      def.effects.gravity = GravityMode::self;
+      def.effects.gravity_method = GravityMethod::tree;
+    }
+    World w(def);
+    w.add_particle({.x = -5.01, .radius = 5, .vx = 2.5});
+    w.add_particle({.x = 5.01, .radius = 5, .vx = -2.5});
+    try {
+      w.step(100);
+      FAIL() << "no error";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("particles 0 and 1"), std::string::npos) << m;
+      EXPECT_NE(m.find("safe dt"), std::string::npos) << m;
+      EXPECT_NE(m.find("step "), std::string::npos) << m;
+    }
   }
 }
 

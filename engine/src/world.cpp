@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <string>
 
 #include "contact_kernel.hpp"
@@ -314,7 +315,7 @@ void World::Impl::update_broadphase() {
   counters.proxy_moves += moved;
 }
 
-void World::Impl::evaluate_contacts(double dt_history) {
+void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
   // The pair list is the one the history was written for: read it by index.
   const bool hist_valid = pair_hist_version == broadphase.version();
   // Otherwise the history comes from the last contacts (merge-joined), kept
@@ -349,7 +350,7 @@ void World::Impl::evaluate_contacts(double dt_history) {
   // Candidate pairs are split into one contiguous chunk per thread, of whole
   // particles (see update_split); chunks are concatenated in order, so the
   // contact list (and everything after it) is identical for any thread count.
-  const int chunks = std::min(threads_for(pairs.size(), kMinParallelPairs), kMaxChunks);
+  const int chunks = std::min(threads_for(pairs.size(), kMinParallelPairs), max_chunks);
   KernelOutput outs[kMaxChunks];
   contact_totals_direct = true;
   // Chunk 0 writes straight into the list (resize does not initialise).
@@ -544,7 +545,7 @@ void World::Impl::report_stiffness() const {
   throw Error(msg);
 }
 
-void World::Impl::refresh_gravity() {
+void World::Impl::refresh_gravity(GravitySideWork side) {
   const Effects& e = def.effects;
   if (e.gravity != GravityMode::self) return;
   const auto sz = static_cast<std::size_t>(n);
@@ -556,7 +557,7 @@ void World::Impl::refresh_gravity() {
   if (e.gravity_method == GravityMethod::direct) {
     gravity_direct(in, ax, ay, def.threads);
   } else {
-    gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads);
+    gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads, side);
   }
   ++counters.gravity_evaluations;
 }
@@ -640,17 +641,61 @@ void World::Impl::finish_forces(bool closing_kick) {
   });
 }
 
+namespace {
+
+// The contact stage as side work of a tree-gravity refresh (see
+// compute_forces): its errors are kept and rethrown after the refresh.
+struct ContactStage {
+  World::Impl* world;
+  double dt_history;
+  double broadphase_s = 0, contacts_s = 0;
+  std::exception_ptr error;
+};
+
+void run_contact_stage(void* context) {
+  auto& stage = *static_cast<ContactStage*>(context);
+  try {
+    auto t = Clock::now();
+    stage.world->update_broadphase();
+    stage.broadphase_s = seconds_since(t);
+    t = Clock::now();
+    stage.world->evaluate_contacts(stage.dt_history, 1);
+    stage.contacts_s = seconds_since(t);
+  } catch (...) {
+    stage.error = std::current_exception();
+  }
+}
+
+}  // namespace
+
 void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_kick) {
-  auto t = Clock::now();
-  update_broadphase();
-  stage_times.broadphase += seconds_since(t);
-  t = Clock::now();
-  evaluate_contacts(dt_history);
-  stage_times.contacts += seconds_since(t);
-  t = Clock::now();
-  if (refresh) refresh_gravity();
-  stage_times.gravity += seconds_since(t);
-  t = Clock::now();
+  const Effects& e = def.effects;
+  if (refresh && e.gravity == GravityMode::self && e.gravity_method == GravityMethod::tree &&
+      def.threads >= 2) {
+    // Sorting and building the tree run on one thread; the contact stage
+    // (one chunk: the same bits as any other split) runs on a second one
+    // meanwhile. Its own time counts as broadphase and contacts, the rest
+    // of the combined stage as gravity.
+    ContactStage stage{.world = this, .dt_history = dt_history, .error = {}};
+    const auto t = Clock::now();
+    refresh_gravity({&run_contact_stage, &stage});
+    const double both = seconds_since(t);
+    if (stage.error) std::rethrow_exception(stage.error);
+    stage_times.broadphase += stage.broadphase_s;
+    stage_times.contacts += stage.contacts_s;
+    stage_times.gravity += std::max(0.0, both - stage.broadphase_s - stage.contacts_s);
+  } else {
+    auto t = Clock::now();
+    update_broadphase();
+    stage_times.broadphase += seconds_since(t);
+    t = Clock::now();
+    evaluate_contacts(dt_history, kMaxChunks);
+    stage_times.contacts += seconds_since(t);
+    t = Clock::now();
+    if (refresh) refresh_gravity({});
+    stage_times.gravity += seconds_since(t);
+  }
+  const auto t = Clock::now();
   finish_forces(closing_kick);
   stage_times.integrate += seconds_since(t);
   forces_valid = true;

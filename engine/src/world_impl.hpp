@@ -110,10 +110,11 @@ struct World::Impl {
   void kick_drift(double h, double dt);
   void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick);
   void update_broadphase();
-  void evaluate_contacts(double dt_history);
+  // Over at most max_chunks chunks (in [1, kMaxChunks]), one per thread.
+  void evaluate_contacts(double dt_history, int max_chunks);
   // split, gathered, pair_gathered for this pair list (prev: the last contacts)
   void update_split(int chunks, std::span<const Contact> prev);
-  void refresh_gravity();
+  void refresh_gravity(GravitySideWork side);
   void finish_forces(bool closing_kick);
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
   void report_stiffness() const;  // throws if a contact breaks the omega dt bound

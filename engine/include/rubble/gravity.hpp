@@ -68,6 +68,15 @@ struct GravityTreeStats {
 // radii must lie in [1e-12, 1e12]), the far field in units of the box of
 // all centres, where nothing can overflow (the smallest cells' highest
 // moments flush towards zero only when the box exceeds ~1e8 leaf sizes).
+// Work for another thread while GravityTree builds its tree (sorting and
+// building are serial): fn(context) runs on a second thread of the team, if
+// there is one, else after the build; either way before the accelerations
+// return. It must not throw, nor touch the inputs or outputs.
+struct GravitySideWork {
+  void (*fn)(void* context) = nullptr;
+  void* context = nullptr;
+};
+
 class GravityTree {
  public:
   GravityTree();
@@ -83,7 +92,7 @@ class GravityTree {
   // theta: opening angle in (0, 1.5]; cells with size/distance < theta use
   // multipoles. Throws rubble::Error for mismatched spans or a bad theta.
   void accelerations(const GravityInput& in, double theta, std::span<double> ax,
-                     std::span<double> ay, int threads);
+                     std::span<double> ay, int threads, GravitySideWork side = {});
   const GravityTreeStats& stats() const;
 
  private:

@@ -894,7 +894,7 @@ const GravityTreeStats& GravityTree::stats() const {
 }
 
 void GravityTree::accelerations(const GravityInput& in, double theta, std::span<double> ax,
-                                std::span<double> ay, int threads) {
+                                std::span<double> ay, int threads, GravitySideWork side) {
   const std::size_t n = in.x.size();
   if (in.y.size() != n || in.mass.size() != n || in.radius.size() != n || ax.size() < n ||
       ay.size() < n) {
@@ -907,7 +907,10 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   if (threads < 1) throw Error("GravityTree::accelerations: threads must be >= 1");
   Impl& t = *impl_;
   t.stats = {};
-  if (n == 0) return;
+  if (n == 0) {
+    if (side.fn != nullptr) side.fn(side.context);
+    return;
+  }
   if (n > UINT32_MAX / 2) throw Error("GravityTree::accelerations: too many particles");
   t.reserve(n);
   t.reserve_threads(threads);
@@ -920,14 +923,18 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   // thread for a whole time slice.
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    // Sort, build and copy on one thread (the others pick up the build's
-    // tasks at the barrier that ends this block), then the groups.
-#pragma omp single
-    {
+    // Sort, build and copy on thread 0 (the others run the side work, then
+    // pick up the build's tasks at the barrier), then the groups.
+    const int nt = omp_get_num_threads();
+    if (omp_get_thread_num() == 0) {
       t.sort(in, n);
       t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
       t.compact();
+      if (side.fn != nullptr && nt == 1) side.fn(side.context);
+    } else if (omp_get_thread_num() == 1 && side.fn != nullptr) {
+      side.fn(side.context);
     }
+#pragma omp barrier
     switch (t.expansion_order) {
       case 2:
         t.evaluate<2>(g, ax, ay);
