@@ -172,7 +172,9 @@ struct Counters {
 // reset_counters() (seconds; steady_clock): broadphase = candidate pairs,
 // contacts = narrow phase + force accumulation, gravity = self or uniform
 // gravity + drag, integrate = the two kicks and the drift. Their sum is the
-// step's cost minus a few clock reads.
+// step's cost minus a few clock reads. When tree gravity is refreshed on two
+// or more threads, the broadphase and contacts run while the tree is built:
+// they count their own time, gravity the rest of that combined stage.
 struct StageTimes {
   double broadphase = 0, contacts = 0, gravity = 0, integrate = 0;
 };
