@@ -7,10 +7,12 @@
 //
 // Per configuration (N, threads) the world is rebuilt from the same source,
 // one surface particle is struck (as an impact run does), 200 untimed steps
-// warm it up (reservations settle), then every one of --steps steps is timed
-// alone with steady_clock: the median, 99th percentile and maximum of these
-// are the real-time figures. Stage times are World::stage_times() over the
-// timed steps divided by their number: contact = broadphase + narrow phase +
+// warm it up (reservations settle), then --steps steps are timed in runs of
+// 50 (World::step(50), as a scenario run advances between outputs): full_ms
+// is their mean. Then min(--steps, 2000) more steps are timed one step()
+// call at a time with steady_clock: the median, 99th percentile and maximum
+// of these are the real-time figures. Stage times are World::stage_times()
+// over the runs divided by their steps: contact = broadphase + narrow phase +
 // force accumulation, gravity = gravity + drag, integrate = kicks and drift.
 // The analysis hook is frame_stress() (quadrons + particle stress, what a run
 // computes at each output frame), timed separately: the minimum of 20 calls.
@@ -47,6 +49,8 @@
 namespace rubble::cli {
 
 namespace {
+
+constexpr int kLatencySteps = 2000;  // single step() calls timed for the latency
 
 using Clock = std::chrono::steady_clock;
 
@@ -215,17 +219,18 @@ Row run_one(const Options& o, int n, int threads, bool export_lammps) {
   w.step(o.warmup);
   w.reset_counters();
 
-  // Every step timed alone; the vector is sized before the loop.
-  std::vector<double> latency(static_cast<std::size_t>(o.steps));
+  // The cost per step: runs of kRun steps, as a scenario run advances
+  // between its outputs (World::step(n)); the contacts are sampled after
+  // each run.
+  constexpr int kRun = 50;
   double contact_sum = 0;
+  int samples = 0;
   const auto t_all = Clock::now();
   const double cpu0 = process_cpu_seconds();
-  for (int k = 0; k < o.steps; ++k) {
-    const auto t0 = Clock::now();
-    w.step();
-    latency[static_cast<std::size_t>(k)] =
-        std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  for (int k = 0; k < o.steps; k += kRun) {
+    w.step(std::min(kRun, o.steps - k));
     contact_sum += static_cast<double>(w.contacts().size());
+    ++samples;
   }
   const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_all).count();
   r.cpu_ms = 1e3 * (process_cpu_seconds() - cpu0) / o.steps;
@@ -240,7 +245,15 @@ Row run_one(const Options& o, int n, int threads, bool export_lammps) {
   r.integrate_ms = per * st.integrate;
   r.full_ms = total_ms / o.steps;
   r.steps_per_s = 1e3 / r.full_ms;
-  r.contacts = contact_sum / o.steps;
+  r.contacts = contact_sum / samples;
+
+  // The latency of single step() calls (real-time use), then the state.
+  std::vector<double> latency(static_cast<std::size_t>(std::min(o.steps, kLatencySteps)));
+  for (double& l : latency) {
+    const auto t0 = Clock::now();
+    w.step();
+    l = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
   r.hash = w.state_hash();
 
   std::sort(latency.begin(), latency.end());

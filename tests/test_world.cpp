@@ -497,6 +497,31 @@ TEST(Broadphase, DisksApproachingHeadOnAreListedBeforeTheyTouch) {
   EXPECT_TRUE(touched);
 }
 
+TEST(World, StepCountEqualsRepeatedSingleSteps) {
+  // step(n) closes each step and opens the next in one pass over the
+  // particles: the same operations, so the same bits as n calls of step(),
+  // with every effect that enters that pass (contacts, tree gravity, drag,
+  // escapes from the near list) and on one and two threads.
+  for (int threads : {1, 2}) {
+    std::vector<std::uint64_t> hashes;
+    for (int chunk : {1, 7, 120}) {
+      WorldDef def = free_def(3000, 2e-3);
+      def.threads = threads;
+      def.effects.gravity = GravityMode::self;
+      def.effects.gravity_method = GravityMethod::tree;
+      def.effects.viscous_damping = 0.05;
+      def.gravitational_constant = 1e-3;
+      World w(def);
+      fill_random(w, 3000, 4);
+      for (int done = 0; done < 120; done += chunk) w.step(std::min(chunk, 120 - done));
+      ASSERT_EQ(w.step_count(), 120);
+      hashes.push_back(w.state_hash());
+    }
+    EXPECT_EQ(hashes[0], hashes[1]) << threads << " threads";
+    EXPECT_EQ(hashes[0], hashes[2]) << threads << " threads";
+  }
+}
+
 TEST(World, StepDoesNotAllocateOnceWarm) {
   WorldDef def = free_def(500, 1e-3);
   def.effects.gravity = GravityMode::self;

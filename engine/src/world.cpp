@@ -20,6 +20,7 @@
 #include <cmath>
 #include <exception>
 #include <string>
+#include <type_traits>
 
 #include "contact_kernel.hpp"
 #include "rubble/error.hpp"
@@ -229,6 +230,9 @@ int for_ranges(int threads, std::size_t items, Body&& body) {
 // a microsecond, the work of ~1000 particles or ~500 pairs.
 constexpr std::size_t kMinParallelParticles = 2048;
 constexpr std::size_t kMinParallelPairs = 2048;
+// Particles per block of the drift: the update, then the escape test of the
+// same block while it is in L1 (see kick_drift).
+constexpr std::size_t kDriftBlock = 256;
 
 }  // namespace
 
@@ -246,10 +250,9 @@ void World::Impl::resize_thread_buffers() {
 void World::Impl::kick_drift(double h, double dt) {
   // Velocity half-kick with the last forces, drift, and the broadphase's
   // escape test at the new position, in one pass over each particle.
-  // Blocks of kBlock particles: the update (restrict pointers, no calls, so
+  // Blocks of kDriftBlock particles: the update (restrict pointers, no calls, so
   // the compiler keeps the array bases in registers), then the escape test
   // of the same block while it is in L1 (its push_back is a call).
-  constexpr std::size_t kBlock = 256;
   const auto bp_n = static_cast<std::size_t>(broadphase.size());
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
   const int ranges =
@@ -270,8 +273,8 @@ void World::Impl::kick_drift(double h, double dt) {
         const double* __restrict ii = inv_inertia.data();
         const double* __restrict pr = radius.data();
         const double* __restrict pm = mass.data();
-        for (std::size_t b0 = b; b0 < e; b0 += kBlock) {
-          const std::size_t e0 = std::min(e, b0 + kBlock);
+        for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
+          const std::size_t e0 = std::min(e, b0 + kDriftBlock);
           for (std::size_t s = b0; s < e0; ++s) {
             const double v_x = pvx[s] + h * pfx[s] * im[s];
             const double v_y = pvy[s] + h * pfy[s] * im[s];
@@ -293,6 +296,10 @@ void World::Impl::kick_drift(double h, double dt) {
           }
         }
       });
+  collect_escapes(ranges);
+}
+
+void World::Impl::collect_escapes(int ranges) {
   // Ranges are ascending and concatenated in thread order: ascending ids.
   escaped.clear();
   for (int t = 0; t < ranges; ++t) {
@@ -562,7 +569,7 @@ void World::Impl::refresh_gravity(GravitySideWork side) {
   ++counters.gravity_evaluations;
 }
 
-void World::Impl::finish_forces(bool closing_kick) {
+void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
   // Each particle's total, in one fixed order: its contact forces in pair
   // order (the pairs where it is j come first: they have the smaller i),
   // then gravity, then drag; then, in the same pass, the closing half-kick.
@@ -570,19 +577,24 @@ void World::Impl::finish_forces(bool closing_kick) {
   // contact pass has already summed the contact forces in that order
   // (contact_totals_direct: a one-thread contacts-only step ~6% cheaper than
   // gathering pair forces here), except for the gathered particles.
+  // then_drift: also the next step's kick_drift(), in the same pass (the
+  // same operations on the same values, so the same bits; one pass over
+  // the particles instead of two, inside World::step(count)).
   const bool with_contacts = def.effects.contacts;
   const bool direct = contact_totals_direct;
   const std::uint8_t* gather = totals_gathered ? gathered.data() : nullptr;
   const GravityMode gravity = def.effects.gravity;
   const double ug_x = def.effects.uniform_gravity[0], ug_y = def.effects.uniform_gravity[1];
   const double drag = def.effects.viscous_damping;
-  const double h = 0.5 * def.dt;
+  const double h = 0.5 * def.dt, dt = def.dt;
   const PairForce* pf = pair_forces.data();
   const std::int32_t* first_i = broadphase.first_of_i();
   const std::int32_t* first_j = broadphase.first_of_j();
   const std::int32_t* by_j = broadphase.pairs_by_j();
+  const auto bp_n = static_cast<std::size_t>(broadphase.size());
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
-  for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int) {
+  auto pass = [&](auto drift_tag, std::size_t b, std::size_t e, int thread) {
+    constexpr bool kDrift = decltype(drift_tag)::value;
     // Restrict pointers: the stores below cannot move the arrays, so their
     // bases stay in registers.
     double* __restrict pfx = fx.data();
@@ -591,54 +603,100 @@ void World::Impl::finish_forces(bool closing_kick) {
     double* __restrict pvx = vx.data();
     double* __restrict pvy = vy.data();
     double* __restrict pw = omega.data();
+    double* __restrict px = x.data();
+    double* __restrict py = y.data();
+    double* __restrict pa = angle.data();
+    KernelBody* __restrict pb = bodies.data();
     const double* __restrict pm = mass.data();
+    const double* __restrict pr = radius.data();
     const double* __restrict pi = inertia.data();
     const double* __restrict im = inv_mass.data();
     const double* __restrict ii = inv_inertia.data();
     const double* __restrict pgx = gax.data();
     const double* __restrict pgy = gay.data();
-    for (std::size_t s = b; s < e; ++s) {
-      double f_x = 0, f_y = 0, t = 0;
-      if (direct && (gather == nullptr || gather[s] == 0)) {
-        f_x = pfx[s];
-        f_y = pfy[s];
-        t = pt[s];
-      } else if (with_contacts) {
-        for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
-          const PairForce& f = pf[by_j[q]];
-          f_x -= f.fx;
-          f_y -= f.fy;
-          t += f.tj;
+    auto& esc = escaped_by_thread[static_cast<std::size_t>(thread)];
+    if constexpr (kDrift) esc.clear();
+    for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
+      const std::size_t e0 = std::min(e, b0 + kDriftBlock);
+      for (std::size_t s = b0; s < e0; ++s) {
+        double f_x = 0, f_y = 0, t = 0;
+        if (direct && (gather == nullptr || gather[s] == 0)) {
+          f_x = pfx[s];
+          f_y = pfy[s];
+          t = pt[s];
+        } else if (with_contacts) {
+          for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
+            const PairForce& f = pf[by_j[q]];
+            f_x -= f.fx;
+            f_y -= f.fy;
+            t += f.tj;
+          }
+          for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
+            const PairForce& f = pf[q];
+            f_x += f.fx;
+            f_y += f.fy;
+            t += f.ti;
+          }
         }
-        for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
-          const PairForce& f = pf[q];
-          f_x += f.fx;
-          f_y += f.fy;
-          t += f.ti;
+        if (gravity == GravityMode::self) {
+          f_x += pm[s] * pgx[s];
+          f_y += pm[s] * pgy[s];
+        } else if (gravity == GravityMode::uniform) {
+          f_x += pm[s] * ug_x;
+          f_y += pm[s] * ug_y;
+        }
+        if (drag > 0) {
+          f_x -= drag * pm[s] * pvx[s];
+          f_y -= drag * pm[s] * pvy[s];
+          t -= drag * pi[s] * pw[s];
+        }
+        pfx[s] = f_x;
+        pfy[s] = f_y;
+        pt[s] = t;
+        if (closing_kick) {
+          const double v_x = pvx[s] + h * f_x * im[s];
+          const double v_y = pvy[s] + h * f_y * im[s];
+          const double w = pw[s] + h * t * ii[s];
+          if constexpr (kDrift) {
+            // kick_drift()'s update, on the velocities just closed.
+            const double u_x = v_x + h * f_x * im[s];
+            const double u_y = v_y + h * f_y * im[s];
+            const double u_w = w + h * t * ii[s];
+            const double x_new = px[s] + dt * u_x, y_new = py[s] + dt * u_y;
+            pvx[s] = u_x;
+            pvy[s] = u_y;
+            pw[s] = u_w;
+            px[s] = x_new;
+            py[s] = y_new;
+            pa[s] += dt * u_w;
+            pb[s] = {x_new, y_new, u_x, u_y, u_w, pr[s], pm[s]};
+          } else {
+            pvx[s] = v_x;
+            pvy[s] = v_y;
+            pw[s] = w;
+          }
         }
       }
-      if (gravity == GravityMode::self) {
-        f_x += pm[s] * pgx[s];
-        f_y += pm[s] * pgy[s];
-      } else if (gravity == GravityMode::uniform) {
-        f_x += pm[s] * ug_x;
-        f_y += pm[s] * ug_y;
-      }
-      if (drag > 0) {
-        f_x -= drag * pm[s] * pvx[s];
-        f_y -= drag * pm[s] * pvy[s];
-        t -= drag * pi[s] * pw[s];
-      }
-      pfx[s] = f_x;
-      pfy[s] = f_y;
-      pt[s] = t;
-      if (closing_kick) {
-        pvx[s] += h * f_x * im[s];
-        pvy[s] += h * f_y * im[s];
-        pw[s] += h * t * ii[s];
+      if constexpr (kDrift) {
+        for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
+          const int p = static_cast<int>(s);
+          if (broadphase.escaped(p, px[s], py[s])) [[unlikely]] {
+            esc.push_back(p);
+          }
+        }
       }
     }
-  });
+  };
+  const bool drift = then_drift && closing_kick;
+  const int ranges =
+      for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
+        if (drift) {
+          pass(std::true_type{}, b, e, t);
+        } else {
+          pass(std::false_type{}, b, e, t);
+        }
+      });
+  if (drift) collect_escapes(ranges);
 }
 
 namespace {
@@ -668,7 +726,8 @@ void run_contact_stage(void* context) {
 
 }  // namespace
 
-void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_kick) {
+void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_kick,
+                                 bool then_drift) {
   const Effects& e = def.effects;
   if (refresh && e.gravity == GravityMode::self && e.gravity_method == GravityMethod::tree &&
       def.threads >= 2) {
@@ -696,33 +755,37 @@ void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_k
     stage_times.gravity += seconds_since(t);
   }
   const auto t = Clock::now();
-  finish_forces(closing_kick);
+  finish_forces(closing_kick, then_drift);
   stage_times.integrate += seconds_since(t);
   forces_valid = true;
 }
 
 void World::step() {
+  step(1);
+}
+
+void World::step(int count) {
+  if (count <= 0) return;
   Impl& w = *impl_;
   const double dt = w.def.dt;
   // Forces of the current state are needed for the first kick (after
   // creation, particle changes or a velocity impulse). Springs do not advance:
   // no time has passed. Gravity is refreshed (its cache may be stale).
-  if (!w.forces_valid) w.compute_forces(0.0, true, false);
+  if (!w.forces_valid) w.compute_forces(0.0, true, false, false);
 
   auto t = Clock::now();
   w.kick_drift(0.5 * dt, dt);
   w.stage_times.integrate += seconds_since(t);
-
-  // Forces at the new positions, closed by the second half-kick.
-  const bool refresh = (w.step_count + 1) % w.def.effects.gravity_every == 0;
-  w.compute_forces(dt, refresh, true);
-  ++w.step_count;
-  w.time += dt;
-  ++w.counters.steps;
-}
-
-void World::step(int n) {
-  for (int k = 0; k < n; ++k) step();
+  for (int k = 0; k < count; ++k) {
+    // Forces at the new positions, closed by the second half-kick; within
+    // the count, the pass that closes a step also opens the next one (its
+    // half-kick and drift), which no caller observes in between.
+    const bool refresh = (w.step_count + 1) % w.def.effects.gravity_every == 0;
+    w.compute_forces(dt, refresh, true, k + 1 < count);
+    ++w.step_count;
+    w.time += dt;
+    ++w.counters.steps;
+  }
 }
 
 // --- read-only views --------------------------------------------------------

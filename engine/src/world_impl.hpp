@@ -108,14 +108,17 @@ struct World::Impl {
 
   // The stages of step(), in order (world.cpp).
   void kick_drift(double h, double dt);
-  void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick);
+  // then_drift: the pass that closes the step also makes the next one's
+  // kick_drift() (finish_forces).
+  void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick, bool then_drift);
   void update_broadphase();
   // Over at most max_chunks chunks (in [1, kMaxChunks]), one per thread.
   void evaluate_contacts(double dt_history, int max_chunks);
   // split, gathered, pair_gathered for this pair list (prev: the last contacts)
   void update_split(int chunks, std::span<const Contact> prev);
   void refresh_gravity(GravitySideWork side);
-  void finish_forces(bool closing_kick);
+  void finish_forces(bool closing_kick, bool then_drift);
+  void collect_escapes(int ranges);  // escaped_by_thread -> escaped, after a drift
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
   void report_stiffness() const;  // throws if a contact breaks the omega dt bound
   // Threads for a loop over `items` (1 below the size where a parallel

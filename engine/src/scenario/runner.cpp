@@ -219,8 +219,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     append();
     if (ckpt > 0) rec->write_checkpoint(w);
   }
+  // Steps in runs up to the next output, checkpoint or progress report
+  // (step(n) makes one pass over the particles per step instead of two).
+  constexpr std::int64_t kProgressSteps = 100;
   while (w.step_count() < end) {
-    w.step();
+    const std::int64_t k0 = w.step_count();
+    std::int64_t next = std::min({end, (k0 / every + 1) * every, k0 + kProgressSteps});
+    if (ckpt > 0) next = std::min(next, (k0 / ckpt + 1) * ckpt);
+    w.step(static_cast<int>(next - k0));
     const std::int64_t k = w.step_count();
     if (k % every == 0 || k == plan.total_steps) append();
     if (ckpt > 0 && k % ckpt == 0) rec->write_checkpoint(w);
