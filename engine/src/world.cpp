@@ -593,6 +593,7 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
   const std::int32_t* by_j = broadphase.pairs_by_j();
   const auto bp_n = static_cast<std::size_t>(broadphase.size());
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
+  const bool adds = gravity != GravityMode::none || drag > 0;  // else the pass's totals are final
   auto pass = [&](auto drift_tag, std::size_t b, std::size_t e, int thread) {
     constexpr bool kDrift = decltype(drift_tag)::value;
     // Restrict pointers: the stores below cannot move the arrays, so their
@@ -608,7 +609,6 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
     double* __restrict pa = angle.data();
     KernelBody* __restrict pb = bodies.data();
     const double* __restrict pm = mass.data();
-    const double* __restrict pr = radius.data();
     const double* __restrict pi = inertia.data();
     const double* __restrict im = inv_mass.data();
     const double* __restrict ii = inv_inertia.data();
@@ -650,9 +650,11 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
           f_y -= drag * pm[s] * pvy[s];
           t -= drag * pi[s] * pw[s];
         }
-        pfx[s] = f_x;
-        pfy[s] = f_y;
-        pt[s] = t;
+        if (adds || !(direct && (gather == nullptr || gather[s] == 0))) {
+          pfx[s] = f_x;
+          pfy[s] = f_y;
+          pt[s] = t;
+        }
         if (closing_kick) {
           const double v_x = pvx[s] + h * f_x * im[s];
           const double v_y = pvy[s] + h * f_y * im[s];
@@ -669,7 +671,13 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
             px[s] = x_new;
             py[s] = y_new;
             pa[s] += dt * u_w;
-            pb[s] = {x_new, y_new, u_x, u_y, u_w, pr[s], pm[s]};
+            // Radius and mass stay: kick_drift(), which starts every
+            // step(n), wrote the whole body.
+            pb[s].x = x_new;
+            pb[s].y = y_new;
+            pb[s].vx = u_x;
+            pb[s].vy = u_y;
+            pb[s].omega = u_w;
           } else {
             pvx[s] = v_x;
             pvy[s] = v_y;
