@@ -15,6 +15,7 @@
 #include "rubble/binary_collision.hpp"
 #include "rubble/error.hpp"
 #include "rubble/world.hpp"
+#include "test_record_util.hpp"
 #include "world_impl.hpp"
 
 // Counting allocator: every operator new in this test binary is counted, so
@@ -501,24 +502,36 @@ TEST(World, StepCountEqualsRepeatedSingleSteps) {
   // step(n) closes each step and opens the next in one pass over the
   // particles: the same operations, so the same bits as n calls of step(),
   // with every effect that enters that pass (contacts, tree gravity, drag,
-  // escapes from the near list) and on one and two threads.
-  for (int threads : {1, 2}) {
+  // escapes from the near list) and with contacts alone (the pass then adds
+  // nothing to the contact totals), on one and two threads (which must
+  // agree too: two threads split the ~6000 contacts of this dense lattice
+  // into two chunks, with gathered particles).
+  for (const bool contacts_only : {false, true}) {
     std::vector<std::uint64_t> hashes;
-    for (int chunk : {1, 7, 120}) {
-      WorldDef def = free_def(3000, 2e-3);
-      def.threads = threads;
-      def.effects.gravity = GravityMode::self;
-      def.effects.gravity_method = GravityMethod::tree;
-      def.effects.viscous_damping = 0.05;
-      def.gravitational_constant = 1e-3;
-      World w(def);
-      fill_random(w, 3000, 4);
-      for (int done = 0; done < 120; done += chunk) w.step(std::min(chunk, 120 - done));
-      ASSERT_EQ(w.step_count(), 120);
-      hashes.push_back(w.state_hash());
+    for (const int threads : {1, 2}) {
+      for (const int chunk : {1, 7, 120}) {
+        World w = test::make_cluster(55, threads);
+        Effects e = w.def().effects;
+        if (contacts_only) {
+          e.gravity = GravityMode::none;
+        } else {
+          e.gravity_method = GravityMethod::tree;
+          e.gravity_every = 1;
+          e.viscous_damping = 0.05;
+        }
+        w.set_effects(e);
+        // Fast particles leave their places in the near list.
+        for (int p = 0; p < w.size(); p += 11) w.set_velocity(p, 0.4, -0.3);
+        for (int done = 0; done < 120; done += chunk) w.step(std::min(chunk, 120 - done));
+        ASSERT_EQ(w.step_count(), 120);
+        ASSERT_GT(w.contacts().size(), 4096u);
+        hashes.push_back(w.state_hash());
+      }
     }
-    EXPECT_EQ(hashes[0], hashes[1]) << threads << " threads";
-    EXPECT_EQ(hashes[0], hashes[2]) << threads << " threads";
+    for (std::size_t k = 1; k < hashes.size(); ++k) {
+      EXPECT_EQ(hashes[0], hashes[k]) << "contacts only " << contacts_only << ", run " << k
+                                      << " (threads 1, 1, 1, 2, 2, 2; chunks 1, 7, 120)";
+    }
   }
 }
 
