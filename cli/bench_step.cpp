@@ -73,7 +73,7 @@ struct Row {
   int n = 0, threads = 0;
   std::string source;
   double dt = 0;
-  double contacts = 0;  // mean contacts over the timed steps
+  double contacts = 0;  // mean contacts, sampled after each run of 50 timed steps
   double broadphase_ms = 0, narrow_ms = 0, contact_ms = 0, gravity_ms = 0, integrate_ms = 0;
   double analysis_ms = 0, full_ms = 0, cpu_ms = 0, steps_per_s = 0;
   double load = 0;  // 1-minute load average when the configuration ended

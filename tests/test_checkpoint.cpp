@@ -52,6 +52,36 @@ TEST(Checkpoint, SaveLoadStepEqualsUninterrupted) {
   }
 }
 
+TEST(Checkpoint, RestartOnTwoThreadsThroughEveryContactPath) {
+  // A dense cluster (~3000 contacts, two chunks with gathered particles on
+  // two threads) with tree gravity every other step: refresh steps run the
+  // contact stage beside the tree build, the others in two chunks; runs of
+  // step(n) on both sides of the save. The reload (1 and 2 threads) must
+  // continue the run bit for bit.
+  const std::string path = test::temp_dir("ckpt_paths") + "/state.h5";
+  auto make = [] {
+    World w = test::make_cluster(40, 2);
+    Effects e = w.def().effects;
+    e.gravity_method = GravityMethod::tree;
+    e.gravity_every = 2;
+    w.set_effects(e);
+    for (int p = 0; p < w.size(); p += 13) w.set_velocity(p, 0.3, 0.2);
+    return w;
+  };
+  World reference = make();
+  reference.step(90);
+  World first = make();
+  first.step(25);
+  first.step(26);  // 51: an odd count, gravity one step old
+  ASSERT_GT(first.contacts().size(), 2048u);
+  save_checkpoint(first, path);
+  for (int threads : {1, 2}) {
+    World second = load_checkpoint(path, threads);
+    second.step(39);
+    EXPECT_EQ(second.state_hash(), reference.state_hash()) << threads << " threads";
+  }
+}
+
 TEST(Checkpoint, HistoryByPairIndexEqualsTheMergeJoin) {
   // A step whose broadphase pair list is unchanged reads each pair's spring
   // history by pair index; after a reload (or a new pair list) it is found

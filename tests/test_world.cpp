@@ -516,7 +516,7 @@ TEST(World, StepCountEqualsRepeatedSingleSteps) {
           e.gravity = GravityMode::none;
         } else {
           e.gravity_method = GravityMethod::tree;
-          e.gravity_every = 1;
+          e.gravity_every = 2;  // refresh steps beside the tree, the others in two chunks
           e.viscous_damping = 0.05;
         }
         w.set_effects(e);
@@ -536,14 +536,30 @@ TEST(World, StepCountEqualsRepeatedSingleSteps) {
 }
 
 TEST(World, StepDoesNotAllocateOnceWarm) {
-  WorldDef def = free_def(500, 1e-3);
-  def.effects.gravity = GravityMode::self;
-  World w(def);
-  fill_random(w, 500, 11);
-  w.step(50);  // warm-up: reservations settle
+  {
+    WorldDef def = free_def(500, 1e-3);
+    def.effects.gravity = GravityMode::self;
+    World w(def);
+    fill_random(w, 500, 11);
+    w.step(50);  // warm-up: reservations settle
+    const long before = g_allocations.load();
+    w.step(200);
+    EXPECT_EQ(g_allocations.load() - before, 0);
+  }
+  // Two threads on a dense cluster with tree gravity every other step: the
+  // contact stage beside the tree build, two chunks with gathered
+  // particles, the in-place contact moves, single steps and runs.
+  World w = test::make_cluster(40, 2);
+  Effects e = w.def().effects;
+  e.gravity_method = GravityMethod::tree;
+  e.gravity_every = 2;
+  w.set_effects(e);
+  w.step(50);
   const long before = g_allocations.load();
-  w.step(200);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  for (int k = 0; k < 20; ++k) w.step();
+  w.step(80);
+  EXPECT_EQ(g_allocations.load() - before, 0) << "two threads";
+  EXPECT_GT(w.contacts().size(), 2048u);
 }
 
 TEST(World, RejectsBadDefinitionsAndParticles) {

@@ -12,8 +12,8 @@
 // is rebuilt when one has (escaped()), from the wide list, which is brought
 // up to date first (a particle whose disk grown by half the skin left its fat
 // box is re-fattened, so that every pair with a gap below the skin is wide).
-// The near list is what the contact stage loops over: ~30% fewer pairs
-// than the wide one in a settled aggregate.
+// The near list is what the contact stage loops over: ~26% fewer pairs
+// than the wide one on the shipped N = 3000 aggregate (6583 -> ~4900).
 //
 // Both lists are sorted arrays of (i, j), i < j, whose content and order
 // never depend on the tree's internals, only on the fat boxes and the

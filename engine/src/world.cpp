@@ -409,7 +409,8 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
         o.total_fx = fx.data();
         o.total_fy = fy.data();
         o.total_torque = torque.data();
-        o.pair_gathered = pair_gathered.data() + b;
+        // No gathered particle: the pass without the checks (Sink::kTotals).
+        o.pair_gathered = split_gathers ? pair_gathered.data() + b : nullptr;
         o.forces = pair_forces.data() + b;
         o.hist_in = hist_valid ? pair_hist.data() + b : nullptr;
         o.hist_out = pair_hist.data() + b;
@@ -452,7 +453,8 @@ void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
   const std::int32_t* by_j = broadphase.pairs_by_j();
   // Chunks of about equal cost: a touching pair costs about three times a
   // candidate that does not touch (the law and the records after the
-  // test); the last step's contacts tell which touch. Chunk c starts at the
+  // test); the last step's contacts tell which touch (after a change of
+  // the thread count alone, `prev` may be older: only the balance suffers). Chunk c starts at the
   // first particle at which c/chunks of the whole cost has gone before.
   constexpr std::size_t kTouchingCost = 2;  // on top of the candidate's 1
   const std::size_t total = pairs.size() + kTouchingCost * prev.size();
@@ -738,11 +740,12 @@ void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_k
                                  bool then_drift) {
   const Effects& e = def.effects;
   if (refresh && e.gravity == GravityMode::self && e.gravity_method == GravityMethod::tree &&
-      def.threads >= 2) {
+      def.threads == 2) {
     // Sorting and building the tree run on one thread; the contact stage
-    // (one chunk: the same bits as any other split) runs on a second one
+    // (one chunk: the same bits as any other split) runs on the second one
     // meanwhile. Its own time counts as broadphase and contacts, the rest
-    // of the combined stage as gravity.
+    // of the combined stage as gravity. Only for two threads: with more,
+    // the contact stage would lose its other chunks, which is unmeasured.
     ContactStage stage{.world = this, .dt_history = dt_history, .error = {}};
     const auto t = Clock::now();
     refresh_gravity({&run_contact_stage, &stage});

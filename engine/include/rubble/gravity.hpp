@@ -44,6 +44,16 @@ struct GravityTreeStats {
   // sort of the previous call's order; the order is the same either way.
   bool radix_sorted = false;
 };
+// Work for another thread while GravityTree builds its tree (sorting and
+// building are serial): fn(context) runs on a second thread of the team, if
+// there is one, else after the build; either way before the accelerations
+// return, unless they throw on their arguments first (then fn does not
+// run). fn must not throw (it runs inside an OpenMP region: catch and keep
+// the error, as World does) nor touch the inputs or outputs.
+struct GravitySideWork {
+  void (*fn)(void* context) = nullptr;
+  void* context = nullptr;
+};
 
 // Barnes-Hut quadtree with multipole moments up to the hexadecapole (order
 // 4, default; order 2 = monopole + quadrupole, see set_order: for flat cells
@@ -68,15 +78,6 @@ struct GravityTreeStats {
 // radii must lie in [1e-12, 1e12]), the far field in units of the box of
 // all centres, where nothing can overflow (the smallest cells' highest
 // moments flush towards zero only when the box exceeds ~1e8 leaf sizes).
-// Work for another thread while GravityTree builds its tree (sorting and
-// building are serial): fn(context) runs on a second thread of the team, if
-// there is one, else after the build; either way before the accelerations
-// return. It must not throw, nor touch the inputs or outputs.
-struct GravitySideWork {
-  void (*fn)(void* context) = nullptr;
-  void* context = nullptr;
-};
-
 class GravityTree {
  public:
   GravityTree();

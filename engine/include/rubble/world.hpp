@@ -78,9 +78,9 @@ struct WorldDef {
   double gravitational_constant = kGravitationalConstant;
   // Broadphase margin (m) by which AABBs are fattened; <= 0 picks
   // 0.1 * the smallest radius when the first step runs. The contact stage
-  // tests the pairs closer than 0.4 margins, a list rebuilt when a particle
-  // has moved by 0.2 margins. A speed knob only: any margin gives the same
-  // bits.
+  // tests the pairs that were closer than 0.4 margins when its list was
+  // last built, which it rebuilds once a particle has moved by ~0.2 margins.
+  // A speed knob only: any margin gives the same bits.
   double broadphase_margin = 0.0;
 };
 
@@ -173,8 +173,9 @@ struct Counters {
 // contacts = narrow phase + force accumulation, gravity = self or uniform
 // gravity + drag, integrate = the two kicks and the drift. Their sum is the
 // step's cost minus a few clock reads. When tree gravity is refreshed on two
-// or more threads, the broadphase and contacts run while the tree is built:
-// they count their own time, gravity the rest of that combined stage.
+// threads, the broadphase and contacts run on the second thread while the
+// first builds the tree: they count their own time, gravity the rest of
+// that combined stage.
 struct StageTimes {
   double broadphase = 0, contacts = 0, gravity = 0, integrate = 0;
 };
