@@ -15,6 +15,7 @@
 
 #include "rubble/aggregate.hpp"
 #include "test_record_util.hpp"
+#include "world_impl.hpp"
 
 namespace rubble {
 namespace {
@@ -88,19 +89,24 @@ TEST(Checkpoint, HistoryByPairIndexEqualsTheMergeJoin) {
   // by merge-joining the previous contacts (contact_kernel.cpp). A run
   // reloaded every 7 steps takes the merge-join path on one step in 7, the
   // uninterrupted run almost never: both must give the same bits, with
-  // sliding and rolling springs in use and pairs changing (the cluster
-  // settles and collapses under its gravity).
+  // sliding and rolling springs in use and pairs changing.
   const std::string path = test::temp_dir("ckpt_hist") + "/state.h5";
   World reference = test::make_cluster(kSide);
   World reloaded = test::make_cluster(kSide);
-  const Counters before = reference.counters();
+  // A few fast spheres, so that the pair list changes along the way.
+  for (World* w : {&reference, &reloaded}) {
+    for (int p = 0; p < w->size(); p += 5) w->set_velocity(p, 0.3, -0.2);
+  }
+  std::uint64_t first_list = 0;
   for (int k = 0; k < 30; ++k) {
     reference.step(7);
+    if (k == 0) first_list = reference.impl().broadphase.version();
     reloaded.step(7);
     save_checkpoint(reloaded, path, true);
     reloaded = load_checkpoint(path, 0);
   }
-  ASSERT_GT(reference.counters().proxy_moves, before.proxy_moves);  // pair lists changed
+  // The uninterrupted run's pair list changed after its first 7 steps.
+  ASSERT_GT(reference.impl().broadphase.version(), first_list);
   ASSERT_FALSE(reference.contacts().empty());
   EXPECT_EQ(reloaded.state_hash(), reference.state_hash());
 }
