@@ -451,12 +451,13 @@ void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
   const std::int32_t* first_i = broadphase.first_of_i();
   const std::int32_t* first_j = broadphase.first_of_j();
   const std::int32_t* by_j = broadphase.pairs_by_j();
-  // Chunks of about equal cost: a touching pair costs about three times a
+  // Chunks of about equal cost: a touching pair costs about twice a
   // candidate that does not touch (the law and the records after the
-  // test); the last step's contacts tell which touch (after a change of
-  // the thread count alone, `prev` may be older: only the balance suffers). Chunk c starts at the
+  // test; measured: weights 2 and 4 balanced worse); the last step's
+  // contacts tell which touch (after a change of the thread count alone,
+  // `prev` may be older: only the balance suffers). Chunk c starts at the
   // first particle at which c/chunks of the whole cost has gone before.
-  constexpr std::size_t kTouchingCost = 2;  // on top of the candidate's 1
+  constexpr std::size_t kTouchingCost = 1;  // on top of the candidate's 1
   const std::size_t total = pairs.size() + kTouchingCost * prev.size();
   std::size_t cost = 0, k = 0;
   int next = 1;
