@@ -231,7 +231,7 @@ int for_ranges(int threads, std::size_t items, Body&& body) {
 constexpr std::size_t kMinParallelParticles = 2048;
 constexpr std::size_t kMinParallelPairs = 2048;
 // Particles per block of the drift: the update, then the escape test of the
-// same block while it is in L1 (see kick_drift).
+// same block while it is in L1 (see particle_pass).
 constexpr std::size_t kDriftBlock = 256;
 
 }  // namespace
@@ -247,56 +247,8 @@ void World::Impl::resize_thread_buffers() {
   for (auto& e : escaped_by_thread) e.reserve(cap);
 }
 
-void World::Impl::kick_drift(double h, double dt) {
-  // Velocity half-kick with the last forces, drift, and the broadphase's
-  // escape test at the new position, in one pass over each particle.
-  // Blocks of kDriftBlock particles: the update (restrict pointers, no calls, so
-  // the compiler keeps the array bases in registers), then the escape test
-  // of the same block while it is in L1 (its push_back is a call).
-  const auto bp_n = static_cast<std::size_t>(broadphase.size());
-  const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
-  const int ranges =
-      for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
-        auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
-        esc.clear();
-        double* __restrict px = x.data();
-        double* __restrict py = y.data();
-        double* __restrict pvx = vx.data();
-        double* __restrict pvy = vy.data();
-        double* __restrict pw = omega.data();
-        double* __restrict pa = angle.data();
-        KernelBody* __restrict pb = bodies.data();
-        const double* __restrict pfx = fx.data();
-        const double* __restrict pfy = fy.data();
-        const double* __restrict pt = torque.data();
-        const double* __restrict im = inv_mass.data();
-        const double* __restrict ii = inv_inertia.data();
-        const double* __restrict pr = radius.data();
-        const double* __restrict pm = mass.data();
-        for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
-          const std::size_t e0 = std::min(e, b0 + kDriftBlock);
-          for (std::size_t s = b0; s < e0; ++s) {
-            const double v_x = pvx[s] + h * pfx[s] * im[s];
-            const double v_y = pvy[s] + h * pfy[s] * im[s];
-            const double w = pw[s] + h * pt[s] * ii[s];
-            const double x_new = px[s] + dt * v_x, y_new = py[s] + dt * v_y;
-            pvx[s] = v_x;
-            pvy[s] = v_y;
-            pw[s] = w;
-            px[s] = x_new;
-            py[s] = y_new;
-            pa[s] += dt * w;
-            pb[s] = {x_new, y_new, v_x, v_y, w, pr[s], pm[s]};
-          }
-          for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
-            const int p = static_cast<int>(s);
-            if (broadphase.escaped(p, px[s], py[s])) [[unlikely]] {
-              esc.push_back(p);
-            }
-          }
-        }
-      });
-  collect_escapes(ranges);
+void World::Impl::kick_drift() {
+  particle_pass(false, false, true);
 }
 
 void World::Impl::collect_escapes(int ranges) {
@@ -330,7 +282,6 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
   // two, in the cache).
   if (!hist_valid) std::swap(contacts, prev_contacts);
   contacts.clear();
-  contact_totals_direct = false;
   totals_gathered = false;
   if (!def.effects.contacts) {
     pair_hist_version = ~std::uint64_t{0};
@@ -359,7 +310,6 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
   // contact list (and everything after it) is identical for any thread count.
   const int chunks = std::min(threads_for(pairs.size(), kMinParallelPairs), max_chunks);
   KernelOutput outs[kMaxChunks];
-  contact_totals_direct = true;
   // Chunk 0 writes straight into the list (resize does not initialise).
   contacts.resize(pairs.size());
   if (chunks == 1) {
@@ -572,19 +522,26 @@ void World::Impl::refresh_gravity(GravitySideWork side) {
   ++counters.gravity_evaluations;
 }
 
-void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
-  // Each particle's total, in one fixed order: its contact forces in pair
-  // order (the pairs where it is j come first: they have the smaller i),
-  // then gravity, then drag; then, in the same pass, the closing half-kick.
-  // This is exactly the order of a serial loop over the sorted contacts. The
-  // contact pass has already summed the contact forces in that order
-  // (contact_totals_direct: a one-thread contacts-only step ~6% cheaper than
-  // gathering pair forces here), except for the gathered particles.
-  // then_drift: also the next step's kick_drift(), in the same pass (the
-  // same operations on the same values, so the same bits; one pass over
-  // the particles instead of two, inside World::step(count)).
+void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
+  // The per-particle stages of a step, in one pass over each particle:
+  // - forces: each particle's total, in one fixed order: its contact forces
+  //   in pair order (the pairs where it is j come first: they have the
+  //   smaller i), then gravity, then drag. This is exactly the order of a
+  //   serial loop over the sorted contacts. The contact pass has already
+  //   summed the contact forces in that order (a one-thread contacts-only
+  //   step ~6% cheaper than gathering pair forces here), except for the
+  //   gathered particles, whose pair forces are summed here. Without
+  //   `forces`, the totals of the last evaluation are used as they are.
+  // - closing_kick: the half-kick that closes the step.
+  // - drift: the half-kick that opens the next step, the drift, the packed
+  //   bodies for the contact pass and the broadphase's escape test at the
+  //   new position. Closing one step and opening the next in one pass (in
+  //   World::step(count)) makes the same operations on the same values as
+  //   two passes, so the same bits.
+  // Blocks of kDriftBlock particles: the update (restrict pointers, no calls,
+  // so the compiler keeps the array bases in registers), then the escape
+  // test of the same block while it is in L1 (its push_back is a call).
   const bool with_contacts = def.effects.contacts;
-  const bool direct = contact_totals_direct;
   const std::uint8_t* gather = totals_gathered ? gathered.data() : nullptr;
   const GravityMode gravity = def.effects.gravity;
   const double ug_x = def.effects.uniform_gravity[0], ug_y = def.effects.uniform_gravity[1];
@@ -597,10 +554,9 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
   const auto bp_n = static_cast<std::size_t>(broadphase.size());
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
   const bool adds = gravity != GravityMode::none || drag > 0;  // else the pass's totals are final
-  auto pass = [&](auto drift_tag, std::size_t b, std::size_t e, int thread) {
+  auto pass = [&](auto forces_tag, auto drift_tag, std::size_t b, std::size_t e, int thread) {
+    constexpr bool kForces = decltype(forces_tag)::value;
     constexpr bool kDrift = decltype(drift_tag)::value;
-    // Restrict pointers: the stores below cannot move the arrays, so their
-    // bases stay in registers.
     double* __restrict pfx = fx.data();
     double* __restrict pfy = fy.data();
     double* __restrict pt = torque.data();
@@ -612,6 +568,7 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
     double* __restrict pa = angle.data();
     KernelBody* __restrict pb = bodies.data();
     const double* __restrict pm = mass.data();
+    const double* __restrict pr = radius.data();
     const double* __restrict pi = inertia.data();
     const double* __restrict im = inv_mass.data();
     const double* __restrict ii = inv_inertia.data();
@@ -623,69 +580,78 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
       const std::size_t e0 = std::min(e, b0 + kDriftBlock);
       for (std::size_t s = b0; s < e0; ++s) {
         double f_x = 0, f_y = 0, t = 0;
-        if (direct && (gather == nullptr || gather[s] == 0)) {
+        double v_x = pvx[s], v_y = pvy[s], w = pw[s];
+        if constexpr (kForces) {
+          const bool summed = gather == nullptr || gather[s] == 0;
+          if (with_contacts && summed) {
+            f_x = pfx[s];
+            f_y = pfy[s];
+            t = pt[s];
+          } else if (with_contacts) {
+            for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
+              const PairForce& f = pf[by_j[q]];
+              f_x -= f.fx;
+              f_y -= f.fy;
+              t += f.tj;
+            }
+            for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
+              const PairForce& f = pf[q];
+              f_x += f.fx;
+              f_y += f.fy;
+              t += f.ti;
+            }
+          }
+          if (gravity == GravityMode::self) {
+            f_x += pm[s] * pgx[s];
+            f_y += pm[s] * pgy[s];
+          } else if (gravity == GravityMode::uniform) {
+            f_x += pm[s] * ug_x;
+            f_y += pm[s] * ug_y;
+          }
+          if (drag > 0) {
+            f_x -= drag * pm[s] * pvx[s];
+            f_y -= drag * pm[s] * pvy[s];
+            t -= drag * pi[s] * pw[s];
+          }
+          if (adds || !(with_contacts && summed)) {
+            pfx[s] = f_x;
+            pfy[s] = f_y;
+            pt[s] = t;
+          }
+          if (closing_kick) {
+            v_x += h * f_x * im[s];
+            v_y += h * f_y * im[s];
+            w += h * t * ii[s];
+          }
+        } else {
           f_x = pfx[s];
           f_y = pfy[s];
           t = pt[s];
-        } else if (with_contacts) {
-          for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
-            const PairForce& f = pf[by_j[q]];
-            f_x -= f.fx;
-            f_y -= f.fy;
-            t += f.tj;
-          }
-          for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
-            const PairForce& f = pf[q];
-            f_x += f.fx;
-            f_y += f.fy;
-            t += f.ti;
-          }
         }
-        if (gravity == GravityMode::self) {
-          f_x += pm[s] * pgx[s];
-          f_y += pm[s] * pgy[s];
-        } else if (gravity == GravityMode::uniform) {
-          f_x += pm[s] * ug_x;
-          f_y += pm[s] * ug_y;
-        }
-        if (drag > 0) {
-          f_x -= drag * pm[s] * pvx[s];
-          f_y -= drag * pm[s] * pvy[s];
-          t -= drag * pi[s] * pw[s];
-        }
-        if (adds || !(direct && (gather == nullptr || gather[s] == 0))) {
-          pfx[s] = f_x;
-          pfy[s] = f_y;
-          pt[s] = t;
-        }
-        if (closing_kick) {
-          const double v_x = pvx[s] + h * f_x * im[s];
-          const double v_y = pvy[s] + h * f_y * im[s];
-          const double w = pw[s] + h * t * ii[s];
-          if constexpr (kDrift) {
-            // kick_drift()'s update, on the velocities just closed.
-            const double u_x = v_x + h * f_x * im[s];
-            const double u_y = v_y + h * f_y * im[s];
-            const double u_w = w + h * t * ii[s];
-            const double x_new = px[s] + dt * u_x, y_new = py[s] + dt * u_y;
-            pvx[s] = u_x;
-            pvy[s] = u_y;
-            pw[s] = u_w;
-            px[s] = x_new;
-            py[s] = y_new;
-            pa[s] += dt * u_w;
+        if constexpr (kDrift) {
+          v_x += h * f_x * im[s];
+          v_y += h * f_y * im[s];
+          w += h * t * ii[s];
+          const double x_new = px[s] + dt * v_x, y_new = py[s] + dt * v_y;
+          px[s] = x_new;
+          py[s] = y_new;
+          pa[s] += dt * w;
+          if constexpr (kForces) {
             // Radius and mass stay: kick_drift(), which starts every
             // step(n), wrote the whole body.
             pb[s].x = x_new;
             pb[s].y = y_new;
-            pb[s].vx = u_x;
-            pb[s].vy = u_y;
-            pb[s].omega = u_w;
+            pb[s].vx = v_x;
+            pb[s].vy = v_y;
+            pb[s].omega = w;
           } else {
-            pvx[s] = v_x;
-            pvy[s] = v_y;
-            pw[s] = w;
+            pb[s] = {x_new, y_new, v_x, v_y, w, pr[s], pm[s]};
           }
+        }
+        if (kDrift || closing_kick) {
+          pvx[s] = v_x;
+          pvy[s] = v_y;
+          pw[s] = w;
         }
       }
       if constexpr (kDrift) {
@@ -698,13 +664,14 @@ void World::Impl::finish_forces(bool closing_kick, bool then_drift) {
       }
     }
   };
-  const bool drift = then_drift && closing_kick;
   const int ranges =
       for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
-        if (drift) {
-          pass(std::true_type{}, b, e, t);
+        if (!forces) {
+          pass(std::false_type{}, std::true_type{}, b, e, t);
+        } else if (drift) {
+          pass(std::true_type{}, std::true_type{}, b, e, t);
         } else {
-          pass(std::false_type{}, b, e, t);
+          pass(std::true_type{}, std::false_type{}, b, e, t);
         }
       });
   if (drift) collect_escapes(ranges);
@@ -767,7 +734,8 @@ void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_k
     stage_times.gravity += seconds_since(t);
   }
   const auto t = Clock::now();
-  finish_forces(closing_kick, then_drift);
+  // then_drift only with the closing kick (the next step opens after it).
+  particle_pass(true, closing_kick, then_drift && closing_kick);
   stage_times.integrate += seconds_since(t);
   forces_valid = true;
 }
@@ -786,7 +754,7 @@ void World::step(int count) {
   if (!w.forces_valid) w.compute_forces(0.0, true, false, false);
 
   auto t = Clock::now();
-  w.kick_drift(0.5 * dt, dt);
+  w.kick_drift();
   w.stage_times.integrate += seconds_since(t);
   for (int k = 0; k < count; ++k) {
     // Forces at the new positions, closed by the second half-kick; within

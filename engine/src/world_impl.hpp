@@ -68,11 +68,11 @@ struct World::Impl {
   ContactList contacts;  // (n_contacts)
   ContactList prev_contacts;
   // The contact pass sums each particle's contact forces into fx, fy, torque
-  // itself (contact_totals_direct), in chunks of whole particles: chunk c
+  // itself, in chunks of whole particles: chunk c
   // takes the pairs whose i is in [split[c], split[c + 1]) (contiguous: pairs
   // are sorted by i). A particle with pairs in an earlier chunk (few: those
   // next to the split in space, ids being numbered in space) is `gathered`:
-  // finish_forces() sums its pair forces from pair_forces, in the same
+  // particle_pass() sums its pair forces from pair_forces, in the same
   // order. The split and the flags follow the pair list (split_version).
   static constexpr int kMaxChunks = 64;
   int split_chunks = 0;  // 0: no split computed
@@ -83,8 +83,9 @@ struct World::Impl {
   std::vector<std::uint8_t> pair_gathered;  // (pairs) KernelOutput::pair_gathered
   // Force of each candidate pair of a gathered particle on its members.
   std::vector<PairForce> pair_forces;
-  bool contact_totals_direct = false;  // fx, fy, torque hold the pass's sums
-  bool totals_gathered = false;        // ... except those of the gathered particles
+  // The last contact pass left the totals of the gathered particles to
+  // particle_pass() (false after a one-chunk pass: the flags may be stale).
+  bool totals_gathered = false;
   // Spring history per candidate pair, written by the last contact pass
   // over the broadphase's pair list of version pair_hist_version.
   std::vector<PairHistory> pair_hist;
@@ -107,9 +108,9 @@ struct World::Impl {
   bool forces_valid = false;  // forces of the current state computed
 
   // The stages of step(), in order (world.cpp).
-  void kick_drift(double h, double dt);
-  // then_drift: the pass that closes the step also makes the next one's
-  // kick_drift() (finish_forces).
+  void kick_drift();  // particle_pass(false, false, true): the step's opening half
+  // then_drift: the pass that closes the step also opens the next one
+  // (particle_pass).
   void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick, bool then_drift);
   void update_broadphase();
   // Over at most max_chunks chunks (in [1, kMaxChunks]), one per thread.
@@ -117,7 +118,9 @@ struct World::Impl {
   // split, gathered, pair_gathered for this pair list (prev: the last contacts)
   void update_split(int chunks, std::span<const Contact> prev);
   void refresh_gravity(GravitySideWork side);
-  void finish_forces(bool closing_kick, bool then_drift);
+  // The per-particle stages (world.cpp): force totals (`forces`), the
+  // closing half-kick, the next half-kick with the drift (`drift`).
+  void particle_pass(bool forces, bool closing_kick, bool drift);
   void collect_escapes(int ranges);  // escaped_by_thread -> escaped, after a drift
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
   void report_stiffness() const;  // throws if a contact breaks the omega dt bound
