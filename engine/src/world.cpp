@@ -99,6 +99,7 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   w.pair_hist.reserve(8 * cap);
   w.pair_gathered.reserve(8 * cap);
   w.gathered.assign(cap, 0);
+  w.gathered_ids.reserve(cap);
   w.bodies.resize(cap);
   w.escaped.reserve(cap);
   w.resize_thread_buffers();
@@ -427,12 +428,14 @@ void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
   // A particle is gathered if its first pair as j (the one with the
   // smallest i) belongs to an earlier chunk.
   split_gathers = false;
+  gathered_ids.clear();
   for (int c = 0; c < chunks; ++c) {
     for (std::int32_t p = split[c]; p < split[c + 1]; ++p) {
       const auto s = static_cast<std::size_t>(p);
       const bool g = first_j[s] < first_j[s + 1] &&
                      pairs[static_cast<std::size_t>(by_j[first_j[s]])].i < split[c];
       gathered[s] = g ? 1 : 0;
+      if (g) gathered_ids.push_back(p);
       split_gathers = split_gathers || g;
     }
   }
@@ -522,6 +525,128 @@ void World::Impl::refresh_gravity(GravitySideWork side) {
   ++counters.gravity_evaluations;
 }
 
+namespace {
+
+// What one particle_pass() reads and writes: the World's arrays and the
+// step's constants, copied into one struct so that the loop below keeps them
+// in registers (a lambda capturing them by reference reloaded them from the
+// closure on every particle).
+struct PassArrays {
+  double *fx, *fy, *torque, *vx, *vy, *omega, *x, *y, *angle;
+  KernelBody* bodies;
+  const double *mass, *radius, *inertia, *inv_mass, *inv_inertia, *gax, *gay;
+  double ug_x, ug_y, drag, h, dt;
+  bool contacts;  // the totals hold the contact forces (else they start from 0)
+};
+
+// particle_pass() over the particles [b, e), one loop per combination of the
+// stages and effects (no test per particle; see particle_pass for what
+// each stage does).
+template <bool kForces, bool kClosing, bool kDrift, GravityMode kGravity, bool kDrag>
+void update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
+  constexpr bool kAdds = kGravity != GravityMode::none || kDrag;
+  double* __restrict pfx = a.fx;
+  double* __restrict pfy = a.fy;
+  double* __restrict pt = a.torque;
+  double* __restrict pvx = a.vx;
+  double* __restrict pvy = a.vy;
+  double* __restrict pw = a.omega;
+  double* __restrict px = a.x;
+  double* __restrict py = a.y;
+  double* __restrict pa = a.angle;
+  KernelBody* __restrict pb = a.bodies;
+  const double* __restrict pm = a.mass;
+  const double* __restrict pr = a.radius;
+  const double* __restrict pi = a.inertia;
+  const double* __restrict im = a.inv_mass;
+  const double* __restrict ii = a.inv_inertia;
+  const double* __restrict pgx = a.gax;
+  const double* __restrict pgy = a.gay;
+  const bool contacts = a.contacts;
+  const double ug_x = a.ug_x, ug_y = a.ug_y, drag = a.drag, h = a.h, dt = a.dt;
+  for (std::size_t s = b; s < e; ++s) {
+    double f_x = 0, f_y = 0, t = 0;
+    double v_x = pvx[s], v_y = pvy[s], w = pw[s];
+    if constexpr (kForces) {
+      if (contacts) {
+        f_x = pfx[s];
+        f_y = pfy[s];
+        t = pt[s];
+      }
+      if constexpr (kGravity == GravityMode::self) {
+        f_x += pm[s] * pgx[s];
+        f_y += pm[s] * pgy[s];
+      } else if constexpr (kGravity == GravityMode::uniform) {
+        f_x += pm[s] * ug_x;
+        f_y += pm[s] * ug_y;
+      }
+      if constexpr (kDrag) {
+        f_x -= drag * pm[s] * pvx[s];
+        f_y -= drag * pm[s] * pvy[s];
+        t -= drag * pi[s] * pw[s];
+      }
+      if (kAdds || !contacts) {
+        pfx[s] = f_x;
+        pfy[s] = f_y;
+        pt[s] = t;
+      }
+      if constexpr (kClosing) {
+        v_x += h * f_x * im[s];
+        v_y += h * f_y * im[s];
+        w += h * t * ii[s];
+      }
+    } else {
+      f_x = pfx[s];
+      f_y = pfy[s];
+      t = pt[s];
+    }
+    if constexpr (kDrift) {
+      v_x += h * f_x * im[s];
+      v_y += h * f_y * im[s];
+      w += h * t * ii[s];
+      const double x_new = px[s] + dt * v_x, y_new = py[s] + dt * v_y;
+      px[s] = x_new;
+      py[s] = y_new;
+      pa[s] += dt * w;
+      if constexpr (kForces) {
+        // Radius and mass stay: kick_drift(), which starts every step(n),
+        // wrote the whole body.
+        pb[s].x = x_new;
+        pb[s].y = y_new;
+        pb[s].vx = v_x;
+        pb[s].vy = v_y;
+        pb[s].omega = w;
+      } else {
+        pb[s] = {x_new, y_new, v_x, v_y, w, pr[s], pm[s]};
+      }
+    }
+    if constexpr (kDrift || kClosing) {
+      pvx[s] = v_x;
+      pvy[s] = v_y;
+      pw[s] = w;
+    }
+  }
+}
+
+using UpdateFn = void (*)(const PassArrays&, std::size_t, std::size_t);
+
+template <bool kForces, bool kClosing, bool kDrift>
+UpdateFn pick_update(GravityMode gravity, bool drag) {
+  switch (gravity) {
+    case GravityMode::self:
+      return drag ? &update_particles<kForces, kClosing, kDrift, GravityMode::self, true>
+                  : &update_particles<kForces, kClosing, kDrift, GravityMode::self, false>;
+    case GravityMode::uniform:
+      return drag ? &update_particles<kForces, kClosing, kDrift, GravityMode::uniform, true>
+                  : &update_particles<kForces, kClosing, kDrift, GravityMode::uniform, false>;
+    default:
+      return drag ? &update_particles<kForces, kClosing, kDrift, GravityMode::none, true>
+                  : &update_particles<kForces, kClosing, kDrift, GravityMode::none, false>;
+  }
+}
+
+}  // namespace
+
 void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
   // The per-particle stages of a step, in one pass over each particle:
   // - forces: each particle's total, in one fixed order: its contact forces
@@ -530,7 +655,8 @@ void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
   //   serial loop over the sorted contacts. The contact pass has already
   //   summed the contact forces in that order (a one-thread contacts-only
   //   step ~6% cheaper than gathering pair forces here), except for the
-  //   gathered particles, whose pair forces are summed here. Without
+  //   gathered particles, whose pair forces are summed here first (into
+  //   the totals, which the update then reads like any other). Without
   //   `forces`, the totals of the last evaluation are used as they are.
   // - closing_kick: the half-kick that closes the step.
   // - drift: the half-kick that opens the next step, the drift, the packed
@@ -538,140 +664,93 @@ void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
   //   new position. Closing one step and opening the next in one pass (in
   //   World::step(count)) makes the same operations on the same values as
   //   two passes, so the same bits.
-  // Blocks of kDriftBlock particles: the update (restrict pointers, no calls,
-  // so the compiler keeps the array bases in registers), then the escape
-  // test of the same block while it is in L1 (its push_back is a call).
+  // Blocks of kDriftBlock particles: the update, then the escape test of the
+  // same block while it is in L1 (its push_back is a call).
   const bool with_contacts = def.effects.contacts;
-  const std::uint8_t* gather = totals_gathered ? gathered.data() : nullptr;
+  const bool gather = forces && with_contacts && totals_gathered;
+  const PassArrays arrays{fx.data(),
+                          fy.data(),
+                          torque.data(),
+                          vx.data(),
+                          vy.data(),
+                          omega.data(),
+                          x.data(),
+                          y.data(),
+                          angle.data(),
+                          bodies.data(),
+                          mass.data(),
+                          radius.data(),
+                          inertia.data(),
+                          inv_mass.data(),
+                          inv_inertia.data(),
+                          gax.data(),
+                          gay.data(),
+                          def.effects.uniform_gravity[0],
+                          def.effects.uniform_gravity[1],
+                          def.effects.viscous_damping,
+                          0.5 * def.dt,
+                          def.dt,
+                          with_contacts};
   const GravityMode gravity = def.effects.gravity;
-  const double ug_x = def.effects.uniform_gravity[0], ug_y = def.effects.uniform_gravity[1];
-  const double drag = def.effects.viscous_damping;
-  const double h = 0.5 * def.dt, dt = def.dt;
+  const bool drag = def.effects.viscous_damping > 0;
+  UpdateFn update = nullptr;
+  if (!forces) {
+    update = pick_update<false, false, true>(gravity, drag);
+  } else if (!closing_kick) {
+    update = pick_update<true, false, false>(gravity, drag);
+  } else if (drift) {
+    update = pick_update<true, true, true>(gravity, drag);
+  } else {
+    update = pick_update<true, true, false>(gravity, drag);
+  }
   const PairForce* pf = pair_forces.data();
   const std::int32_t* first_i = broadphase.first_of_i();
   const std::int32_t* first_j = broadphase.first_of_j();
   const std::int32_t* by_j = broadphase.pairs_by_j();
   const auto bp_n = static_cast<std::size_t>(broadphase.size());
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
-  const bool adds = gravity != GravityMode::none || drag > 0;  // else the pass's totals are final
-  auto pass = [&](auto forces_tag, auto drift_tag, std::size_t b, std::size_t e, int thread) {
-    constexpr bool kForces = decltype(forces_tag)::value;
-    constexpr bool kDrift = decltype(drift_tag)::value;
-    double* __restrict pfx = fx.data();
-    double* __restrict pfy = fy.data();
-    double* __restrict pt = torque.data();
-    double* __restrict pvx = vx.data();
-    double* __restrict pvy = vy.data();
-    double* __restrict pw = omega.data();
-    double* __restrict px = x.data();
-    double* __restrict py = y.data();
-    double* __restrict pa = angle.data();
-    KernelBody* __restrict pb = bodies.data();
-    const double* __restrict pm = mass.data();
-    const double* __restrict pr = radius.data();
-    const double* __restrict pi = inertia.data();
-    const double* __restrict im = inv_mass.data();
-    const double* __restrict ii = inv_inertia.data();
-    const double* __restrict pgx = gax.data();
-    const double* __restrict pgy = gay.data();
-    auto& esc = escaped_by_thread[static_cast<std::size_t>(thread)];
-    if constexpr (kDrift) esc.clear();
-    for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
-      const std::size_t e0 = std::min(e, b0 + kDriftBlock);
-      for (std::size_t s = b0; s < e0; ++s) {
-        double f_x = 0, f_y = 0, t = 0;
-        double v_x = pvx[s], v_y = pvy[s], w = pw[s];
-        if constexpr (kForces) {
-          const bool summed = gather == nullptr || gather[s] == 0;
-          if (with_contacts && summed) {
-            f_x = pfx[s];
-            f_y = pfy[s];
-            t = pt[s];
-          } else if (with_contacts) {
+  const int ranges =
+      for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
+        if (gather) {
+          // The gathered particles' contact totals, from their pair forces.
+          const auto* g0 =
+              std::lower_bound(gathered_ids.data(), gathered_ids.data() + gathered_ids.size(),
+                               static_cast<std::int32_t>(b));
+          for (const auto* g = g0;
+               g != gathered_ids.data() + gathered_ids.size() && static_cast<std::size_t>(*g) < e;
+               ++g) {
+            const auto s = static_cast<std::size_t>(*g);
+            double f_x = 0, f_y = 0, tq = 0;
             for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
               const PairForce& f = pf[by_j[q]];
               f_x -= f.fx;
               f_y -= f.fy;
-              t += f.tj;
+              tq += f.tj;
             }
             for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
               const PairForce& f = pf[q];
               f_x += f.fx;
               f_y += f.fy;
-              t += f.ti;
+              tq += f.ti;
+            }
+            fx[s] = f_x;
+            fy[s] = f_y;
+            torque[s] = tq;
+          }
+        }
+        auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
+        if (drift) esc.clear();
+        for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
+          const std::size_t e0 = std::min(e, b0 + kDriftBlock);
+          update(arrays, b0, e0);
+          if (drift) {
+            for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
+              const int p = static_cast<int>(s);
+              if (broadphase.escaped(p, x[s], y[s])) [[unlikely]] {
+                esc.push_back(p);
+              }
             }
           }
-          if (gravity == GravityMode::self) {
-            f_x += pm[s] * pgx[s];
-            f_y += pm[s] * pgy[s];
-          } else if (gravity == GravityMode::uniform) {
-            f_x += pm[s] * ug_x;
-            f_y += pm[s] * ug_y;
-          }
-          if (drag > 0) {
-            f_x -= drag * pm[s] * pvx[s];
-            f_y -= drag * pm[s] * pvy[s];
-            t -= drag * pi[s] * pw[s];
-          }
-          if (adds || !(with_contacts && summed)) {
-            pfx[s] = f_x;
-            pfy[s] = f_y;
-            pt[s] = t;
-          }
-          if (closing_kick) {
-            v_x += h * f_x * im[s];
-            v_y += h * f_y * im[s];
-            w += h * t * ii[s];
-          }
-        } else {
-          f_x = pfx[s];
-          f_y = pfy[s];
-          t = pt[s];
-        }
-        if constexpr (kDrift) {
-          v_x += h * f_x * im[s];
-          v_y += h * f_y * im[s];
-          w += h * t * ii[s];
-          const double x_new = px[s] + dt * v_x, y_new = py[s] + dt * v_y;
-          px[s] = x_new;
-          py[s] = y_new;
-          pa[s] += dt * w;
-          if constexpr (kForces) {
-            // Radius and mass stay: kick_drift(), which starts every
-            // step(n), wrote the whole body.
-            pb[s].x = x_new;
-            pb[s].y = y_new;
-            pb[s].vx = v_x;
-            pb[s].vy = v_y;
-            pb[s].omega = w;
-          } else {
-            pb[s] = {x_new, y_new, v_x, v_y, w, pr[s], pm[s]};
-          }
-        }
-        if (kDrift || closing_kick) {
-          pvx[s] = v_x;
-          pvy[s] = v_y;
-          pw[s] = w;
-        }
-      }
-      if constexpr (kDrift) {
-        for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
-          const int p = static_cast<int>(s);
-          if (broadphase.escaped(p, px[s], py[s])) [[unlikely]] {
-            esc.push_back(p);
-          }
-        }
-      }
-    }
-  };
-  const int ranges =
-      for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
-        if (!forces) {
-          pass(std::false_type{}, std::true_type{}, b, e, t);
-        } else if (drift) {
-          pass(std::true_type{}, std::true_type{}, b, e, t);
-        } else {
-          pass(std::true_type{}, std::false_type{}, b, e, t);
         }
       });
   if (drift) collect_escapes(ranges);

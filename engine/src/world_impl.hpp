@@ -80,6 +80,7 @@ struct World::Impl {
   std::int32_t split[kMaxChunks + 1] = {};
   bool split_gathers = false;               // some particle is gathered
   std::vector<std::uint8_t> gathered;       // (capacity) 1: total from pair_forces
+  std::vector<std::int32_t> gathered_ids;   // the gathered particles, ascending
   std::vector<std::uint8_t> pair_gathered;  // (pairs) KernelOutput::pair_gathered
   // Force of each candidate pair of a gathered particle on its members.
   std::vector<PairForce> pair_forces;
