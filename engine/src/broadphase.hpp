@@ -68,6 +68,15 @@ class Broadphase {
     const double dx = x - anchor_x_[p], dy = y - anchor_y_[p];
     return dx * dx + dy * dy > reach2_;
   }
+  // escaped() as data, for a loop that tests many particles inline: p
+  // escaped iff p < n and (x - anchor_x[p])^2 + (y - anchor_y[p])^2 > reach2.
+  struct EscapeTest {
+    const double* anchor_x;
+    const double* anchor_y;
+    double reach2;
+    int n;
+  };
+  EscapeTest escape_test() const { return {anchor_x_.data(), anchor_y_.data(), reach2_, n_}; }
   // Particles that have a proxy (the n of the last update).
   int size() const { return n_; }
 

@@ -536,14 +536,16 @@ struct PassArrays {
   KernelBody* bodies;
   const double *mass, *radius, *inertia, *inv_mass, *inv_inertia, *gax, *gay;
   double ug_x, ug_y, drag, h, dt;
-  bool contacts;  // the totals hold the contact forces (else they start from 0)
+  bool contacts;                  // the totals hold the contact forces (else they start from 0)
+  Broadphase::EscapeTest escape;  // with the drift: the broadphase's test
 };
 
 // particle_pass() over the particles [b, e), one loop per combination of the
 // stages and effects (no test per particle; see particle_pass for what
-// each stage does).
+// each stage does). With the drift, returns whether any of them escaped
+// (Broadphase::escaped(), tested branch-free at the new position).
 template <bool kForces, bool kClosing, bool kDrift, GravityMode kGravity, bool kDrag>
-void update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
+bool update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
   constexpr bool kAdds = kGravity != GravityMode::none || kDrag;
   double* __restrict pfx = a.fx;
   double* __restrict pfy = a.fy;
@@ -564,6 +566,11 @@ void update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
   const double* __restrict pgy = a.gay;
   const bool contacts = a.contacts;
   const double ug_x = a.ug_x, ug_y = a.ug_y, drag = a.drag, h = a.h, dt = a.dt;
+  const double* __restrict anchor_x = a.escape.anchor_x;
+  const double* __restrict anchor_y = a.escape.anchor_y;
+  const double reach2 = a.escape.reach2;
+  const std::size_t tested = std::min(e, static_cast<std::size_t>(std::max(a.escape.n, 0)));
+  bool escaped = false;
   for (std::size_t s = b; s < e; ++s) {
     double f_x = 0, f_y = 0, t = 0;
     double v_x = pvx[s], v_y = pvy[s], w = pw[s];
@@ -608,6 +615,9 @@ void update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
       px[s] = x_new;
       py[s] = y_new;
       pa[s] += dt * w;
+      const double ex = x_new - anchor_x[s < tested ? s : 0];
+      const double ey = y_new - anchor_y[s < tested ? s : 0];
+      escaped |= s < tested && ex * ex + ey * ey > reach2;
       if constexpr (kForces) {
         // Radius and mass stay: kick_drift(), which starts every step(n),
         // wrote the whole body.
@@ -626,9 +636,10 @@ void update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
       pw[s] = w;
     }
   }
+  return escaped;
 }
 
-using UpdateFn = void (*)(const PassArrays&, std::size_t, std::size_t);
+using UpdateFn = bool (*)(const PassArrays&, std::size_t, std::size_t);
 
 template <bool kForces, bool kClosing, bool kDrift>
 UpdateFn pick_update(GravityMode gravity, bool drag) {
@@ -664,8 +675,8 @@ void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
   //   new position. Closing one step and opening the next in one pass (in
   //   World::step(count)) makes the same operations on the same values as
   //   two passes, so the same bits.
-  // Blocks of kDriftBlock particles: the update, then the escape test of the
-  // same block while it is in L1 (its push_back is a call).
+  // Blocks of kDriftBlock particles: the update with the escape test, then
+  // (rarely) the list of the block's escaped particles while it is in L1.
   const bool with_contacts = def.effects.contacts;
   const bool gather = forces && with_contacts && totals_gathered;
   const PassArrays arrays{fx.data(),
@@ -690,7 +701,8 @@ void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
                           def.effects.viscous_damping,
                           0.5 * def.dt,
                           def.dt,
-                          with_contacts};
+                          with_contacts,
+                          broadphase.escape_test()};
   const GravityMode gravity = def.effects.gravity;
   const bool drag = def.effects.viscous_damping > 0;
   UpdateFn update = nullptr;
@@ -742,8 +754,9 @@ void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
         if (drift) esc.clear();
         for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
           const std::size_t e0 = std::min(e, b0 + kDriftBlock);
-          update(arrays, b0, e0);
-          if (drift) {
+          // The escape test's slow path (push_back is a call) only for a
+          // block in which some particle escaped.
+          if (update(arrays, b0, e0) && drift) {
             for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
               const int p = static_cast<int>(s);
               if (broadphase.escaped(p, x[s], y[s])) [[unlikely]] {
