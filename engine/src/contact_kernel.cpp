@@ -187,23 +187,27 @@ void contact_pass(const ContactParams& cp, const Source& body,
   for (std::size_t first = 0; first < n_pairs; first += kBlock) {
     const std::size_t last = std::min(n_pairs, first + kBlock);
 
-    // 1. Gather the touching pairs (branch-free compaction: every pair is
-    // written to slot m, which advances only if it touches).
+    // 1. Find the touching pairs and their history (branch-free compaction:
+    // every pair is written to slot m, which advances only if it touches).
+    // This loop waits on the second bodies (scattered over the particles)
+    // and stores little, so that many pairs' loads are in flight at once:
+    // the store queue holds every store until its pair retires, and the
+    // block's ~18 fields per pair, stored here, filled it in ~3 pairs.
     int m = 0;
     for (std::size_t q = first; q < last; ++q) {
-      // The second members of the pairs are scattered over the particles:
-      // fetch the one a few pairs ahead while this one is computed.
+      // Fetch the second body a few pairs ahead while this one is tested.
       if (q + kPrefetch < n_pairs) body.prefetch(pairs[q + kPrefetch].j);
       const int i = pairs[q].i, j = pairs[q].j;
       const auto& bi = body(i);
       const auto& bj = body(j);
       const double dx = bj.x - bi.x, dy = bj.y - bi.y;
-      const double ri = bi.radius, rj = bj.radius;
-      const double sum_r = ri + rj;
+      const double sum_r = bi.radius + bj.radius;
       const double d2 = dx * dx + dy * dy;
-      std::uint8_t gathered = 0;
-      if constexpr (kGathered) gathered = pair_gathered[q];
-      if (!kDirect || gathered != 0) forces[q] = {0.0, 0.0, 0.0, 0.0};
+      if constexpr (kGathered) {
+        if (pair_gathered[q] != 0) forces[q] = {0.0, 0.0, 0.0, 0.0};
+      } else if constexpr (!kDirect) {
+        forces[q] = {0.0, 0.0, 0.0, 0.0};
+      }
       const bool touching = d2 < sum_r * sum_r;
       if (touching && d2 == 0) [[unlikely]] {
         // Coincident centres have no normal; report them instead of a NaN.
@@ -222,22 +226,31 @@ void contact_pass(const ContactParams& cp, const Source& body,
         b.hr[m] = has_history ? hist->delta_r : 0.0;
       }
       if (hist_out != nullptr) hist_out[q] = {0.0, 0.0};  // after the read: may alias
-      b.dx[m] = dx;
-      b.dy[m] = dy;
-      b.d2[m] = d2;
-      b.ri[m] = ri;
-      b.rj[m] = rj;
-      b.mi[m] = bi.mass;
-      b.mj[m] = bj.mass;
-      b.dvx[m] = bi.vx - bj.vx;
-      b.dvy[m] = bi.vy - bj.vy;
-      b.wi[m] = bi.omega;
-      b.wj[m] = bj.omega;
-      b.i[m] = i;
-      b.j[m] = j;
       b.pair[m] = static_cast<std::int32_t>(q);
-      if constexpr (kGathered) b.gathered[m] = gathered;
       m += touching ? 1 : 0;
+    }
+    // The touching pairs' inputs, from bodies that are in L1 now (the same
+    // arithmetic as above, so the same bits).
+    for (int k = 0; k < m; ++k) {
+      const auto q = static_cast<std::size_t>(b.pair[k]);
+      const int i = pairs[q].i, j = pairs[q].j;
+      const auto& bi = body(i);
+      const auto& bj = body(j);
+      const double dx = bj.x - bi.x, dy = bj.y - bi.y;
+      b.dx[k] = dx;
+      b.dy[k] = dy;
+      b.d2[k] = dx * dx + dy * dy;
+      b.ri[k] = bi.radius;
+      b.rj[k] = bj.radius;
+      b.mi[k] = bi.mass;
+      b.mj[k] = bj.mass;
+      b.dvx[k] = bi.vx - bj.vx;
+      b.dvy[k] = bi.vy - bj.vy;
+      b.wi[k] = bi.omega;
+      b.wj[k] = bj.omega;
+      b.i[k] = i;
+      b.j[k] = j;
+      if constexpr (kGathered) b.gathered[k] = pair_gathered[q];
     }
 
     // 2. The contact law, in SIMD lanes.
