@@ -7,8 +7,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "broadphase.hpp"
@@ -602,6 +604,56 @@ TEST(World, TooLargeDtIsReportedWithPairAndSafeDt) {
       EXPECT_NE(m.find("safe dt"), std::string::npos) << m;
       EXPECT_NE(m.find("step "), std::string::npos) << m;
     }
+  }
+}
+
+TEST(World, ContactErrorLeavesTheSameStateOnAnyThreadCount) {
+  // On two threads the contact pass's team goes on to the particle pass
+  // in the same parallel region; when the contacts are about to be reported
+  // (here: one sphere driven deep into its neighbour) it must not, so that
+  // the world stays exactly where one thread leaves it: after the failing
+  // step's drift, before its forces are applied.
+  // (The force totals are not compared: the failed evaluation leaves them
+  // partial, differently per split, and the world re-evaluates them.)
+  std::vector<std::string> messages;
+  std::vector<std::vector<double>> states;
+  for (const int threads : {1, 2}) {
+    World w = test::make_cluster(55, threads);
+    Effects e = w.def().effects;
+    e.gravity = GravityMode::none;
+    w.set_effects(e);
+    const int p = 55 * 40 + 30;  // inside the second contact chunk
+    w.set_velocity(p, 60.0, 0.0);
+    try {
+      w.step(200);
+      FAIL() << "no error on " << threads << " thread(s)";
+    } catch (const Error& err) {
+      messages.push_back(err.what());
+    }
+    EXPECT_LT(w.step_count(), 200);
+    auto kinematics = [&w] {
+      const StateView v = w.state();
+      std::vector<double> all;
+      for (const auto& a : {v.x, v.y, v.vx, v.vy, v.angle, v.omega}) {
+        all.insert(all.end(), a.begin(), a.end());
+      }
+      return all;
+    };
+    states.push_back(kinematics());
+    // Stepping on evaluates the forces again first (not kicking with the
+    // partial totals, which differ per split): it meets the same overlap
+    // before anything moves.
+    EXPECT_THROW(w.step(), Error);
+    states.push_back(kinematics());
+  }
+  ASSERT_EQ(messages.size(), 2u);
+  EXPECT_NE(messages[0].find("too large"), std::string::npos) << messages[0];
+  EXPECT_EQ(messages[0], messages[1]);
+  ASSERT_EQ(states.size(), 4u);
+  for (std::size_t k = 1; k < states.size(); ++k) {
+    ASSERT_EQ(states[0].size(), states[k].size());
+    EXPECT_EQ(std::memcmp(states[0].data(), states[k].data(), states[0].size() * sizeof(double)), 0)
+        << "state " << k << " (1 thread after the error, after a retry; 2 threads, the same)";
   }
 }
 

@@ -275,7 +275,7 @@ void World::Impl::update_broadphase() {
   counters.proxy_moves += moved;
 }
 
-void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
+int World::Impl::evaluate_contacts(double dt_history, int max_chunks, const ThenPass* then) {
   // The pair list is the one the history was written for: read it by index.
   const bool hist_valid = pair_hist_version == broadphase.version();
   // Otherwise the history comes from the last contacts (merge-joined), kept
@@ -286,7 +286,7 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
   totals_gathered = false;
   if (!def.effects.contacts) {
     pair_hist_version = ~std::uint64_t{0};
-    return;
+    return 0;
   }
   const std::span<const Broadphase::Pair> pairs = broadphase.pairs();
   const std::span<const Contact> prev(prev_contacts);
@@ -311,6 +311,7 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
   // contact list (and everything after it) is identical for any thread count.
   const int chunks = std::min(threads_for(pairs.size(), kMinParallelPairs), max_chunks);
   KernelOutput outs[kMaxChunks];
+  int passed = 0;  // ranges of the particle pass run in the team
   // Chunk 0 writes straight into the list (resize does not initialise).
   contacts.resize(pairs.size());
   if (chunks == 1) {
@@ -343,6 +344,7 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
       if (to != from) std::copy(base + from, base + from + outs[c].count, base + to);
     };
     int team = 1;
+    const double max_overlap = contact_params.max_overlap_fraction;
 #pragma omp parallel num_threads(chunks)
     {
       const int nt = omp_get_num_threads();
@@ -367,9 +369,29 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
         o.hist_out = pair_hist.data() + b;
         contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history, o);
       }
-      if (chunks == 2 && nt == 2) {
+      if ((chunks == 2 && nt == 2) || then != nullptr) {
 #pragma omp barrier
-        if (t == 1) move_down(1, outs[0].count);
+        if (chunks == 2 && nt == 2 && t == 1) move_down(1, outs[0].count);
+      }
+      if (then != nullptr) {
+        // The particle pass in the same team (one parallel region a step
+        // instead of two), unless the checks below will throw: then the
+        // state stays as it was before the pass. Every thread reads the
+        // same outputs, so all decide alike.
+        bool failing = false;
+        for (int c = 0; c < chunks; ++c) {
+          failing = failing || outs[c].worst.fraction > max_overlap || outs[c].stiffness_excess > 0;
+        }
+        if (!failing) {
+          const auto items = static_cast<std::size_t>(n), ut = static_cast<std::size_t>(t),
+                     un = static_cast<std::size_t>(nt);
+          const auto t0 = Clock::now();
+          particle_range(true, true, then->drift, items * ut / un, items * (ut + 1) / un, t);
+          if (t == 0) {
+            passed = nt;
+            then_seconds = seconds_since(t0);  // thread 0's share, for StageTimes
+          }
+        }
       }
     }
     std::size_t count = outs[0].count;
@@ -392,6 +414,7 @@ void World::Impl::evaluate_contacts(double dt_history, int max_chunks) {
   if (excess > 0) [[unlikely]] {
     report_stiffness();
   }
+  return passed;
 }
 
 void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
@@ -658,7 +681,8 @@ UpdateFn pick_update(GravityMode gravity, bool drag) {
 
 }  // namespace
 
-void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
+void World::Impl::particle_range(bool forces, bool closing_kick, bool drift, std::size_t b,
+                                 std::size_t e, int t) {
   // The per-particle stages of a step, in one pass over each particle:
   // - forces: each particle's total, in one fixed order: its contact forces
   //   in pair order (the pairs where it is j come first: they have the
@@ -720,51 +744,54 @@ void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
   const std::int32_t* first_j = broadphase.first_of_j();
   const std::int32_t* by_j = broadphase.pairs_by_j();
   const auto bp_n = static_cast<std::size_t>(broadphase.size());
+  if (gather) {
+    // The gathered particles' contact totals, from their pair forces.
+    const auto* g0 =
+        std::lower_bound(gathered_ids.data(), gathered_ids.data() + gathered_ids.size(),
+                         static_cast<std::int32_t>(b));
+    for (const auto* g = g0;
+         g != gathered_ids.data() + gathered_ids.size() && static_cast<std::size_t>(*g) < e; ++g) {
+      const auto s = static_cast<std::size_t>(*g);
+      double f_x = 0, f_y = 0, tq = 0;
+      for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
+        const PairForce& f = pf[by_j[q]];
+        f_x -= f.fx;
+        f_y -= f.fy;
+        tq += f.tj;
+      }
+      for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
+        const PairForce& f = pf[q];
+        f_x += f.fx;
+        f_y += f.fy;
+        tq += f.ti;
+      }
+      fx[s] = f_x;
+      fy[s] = f_y;
+      torque[s] = tq;
+    }
+  }
+  auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
+  if (drift) esc.clear();
+  for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
+    const std::size_t e0 = std::min(e, b0 + kDriftBlock);
+    // The escape test's slow path (push_back is a call) only for a
+    // block in which some particle escaped.
+    if (update(arrays, b0, e0) && drift) {
+      for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
+        const int p = static_cast<int>(s);
+        if (broadphase.escaped(p, x[s], y[s])) [[unlikely]] {
+          esc.push_back(p);
+        }
+      }
+    }
+  }
+}
+
+void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
   const int ranges =
       for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
-        if (gather) {
-          // The gathered particles' contact totals, from their pair forces.
-          const auto* g0 =
-              std::lower_bound(gathered_ids.data(), gathered_ids.data() + gathered_ids.size(),
-                               static_cast<std::int32_t>(b));
-          for (const auto* g = g0;
-               g != gathered_ids.data() + gathered_ids.size() && static_cast<std::size_t>(*g) < e;
-               ++g) {
-            const auto s = static_cast<std::size_t>(*g);
-            double f_x = 0, f_y = 0, tq = 0;
-            for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
-              const PairForce& f = pf[by_j[q]];
-              f_x -= f.fx;
-              f_y -= f.fy;
-              tq += f.tj;
-            }
-            for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
-              const PairForce& f = pf[q];
-              f_x += f.fx;
-              f_y += f.fy;
-              tq += f.ti;
-            }
-            fx[s] = f_x;
-            fy[s] = f_y;
-            torque[s] = tq;
-          }
-        }
-        auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
-        if (drift) esc.clear();
-        for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
-          const std::size_t e0 = std::min(e, b0 + kDriftBlock);
-          // The escape test's slow path (push_back is a call) only for a
-          // block in which some particle escaped.
-          if (update(arrays, b0, e0) && drift) {
-            for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
-              const int p = static_cast<int>(s);
-              if (broadphase.escaped(p, x[s], y[s])) [[unlikely]] {
-                esc.push_back(p);
-              }
-            }
-          }
-        }
+        particle_range(forces, closing_kick, drift, b, e, t);
       });
   if (drift) collect_escapes(ranges);
 }
@@ -819,7 +846,21 @@ void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_k
     update_broadphase();
     stage_times.broadphase += seconds_since(t);
     t = Clock::now();
-    evaluate_contacts(dt_history, kMaxChunks);
+    // Without a gravity refresh in between, the contact pass's team goes
+    // on to the particle pass (measured: one parallel region a step
+    // instead of two: a two-thread contacts-only step ~4% faster).
+    const ThenPass then{then_drift};
+    const bool fused = closing_kick && !(refresh && e.gravity == GravityMode::self);
+    const int ranges = evaluate_contacts(dt_history, kMaxChunks, fused ? &then : nullptr);
+    if (ranges > 0) {
+      // The pass's time (on the first thread) counts as integration.
+      const double both = seconds_since(t);
+      stage_times.contacts += std::max(0.0, both - then_seconds);
+      stage_times.integrate += then_seconds;
+      if (then_drift) collect_escapes(ranges);
+      forces_valid = true;
+      return;
+    }
     stage_times.contacts += seconds_since(t);
     t = Clock::now();
     if (refresh) refresh_gravity({});
@@ -848,15 +889,23 @@ void World::step(int count) {
   auto t = Clock::now();
   w.kick_drift();
   w.stage_times.integrate += seconds_since(t);
-  for (int k = 0; k < count; ++k) {
-    // Forces at the new positions, closed by the second half-kick; within
-    // the count, the pass that closes a step also opens the next one (its
-    // half-kick and drift), which no caller observes in between.
-    const bool refresh = (w.step_count + 1) % w.def.effects.gravity_every == 0;
-    w.compute_forces(dt, refresh, true, k + 1 < count);
-    ++w.step_count;
-    w.time += dt;
-    ++w.counters.steps;
+  try {
+    for (int k = 0; k < count; ++k) {
+      // Forces at the new positions, closed by the second half-kick; within
+      // the count, the pass that closes a step also opens the next one (its
+      // half-kick and drift), which no caller observes in between.
+      const bool refresh = (w.step_count + 1) % w.def.effects.gravity_every == 0;
+      w.compute_forces(dt, refresh, true, k + 1 < count);
+      ++w.step_count;
+      w.time += dt;
+      ++w.counters.steps;
+    }
+  } catch (...) {
+    // A failed evaluation (dt too large) leaves the totals partial: the
+    // state is the failing step's drift, and its forces are evaluated again
+    // before any further kick.
+    w.forces_valid = false;
+    throw;
   }
 }
 

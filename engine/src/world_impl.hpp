@@ -115,13 +115,25 @@ struct World::Impl {
   void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick, bool then_drift);
   void update_broadphase();
   // Over at most max_chunks chunks (in [1, kMaxChunks]), one per thread.
-  void evaluate_contacts(double dt_history, int max_chunks);
+  // With `then`, the contact pass's team goes on to run that particle pass
+  // (forces, the closing kick, the drift if then->drift) unless the
+  // contacts are about to be reported as an error: returns its ranges
+  // (collect_escapes() is the caller's), 0 if it did not run.
+  struct ThenPass {
+    bool drift;
+  };
+  int evaluate_contacts(double dt_history, int max_chunks, const ThenPass* then = nullptr);
+  double then_seconds = 0;  // the `then` pass's time on the first thread (StageTimes)
   // split, gathered, pair_gathered for this pair list (prev: the last contacts)
   void update_split(int chunks, std::span<const Contact> prev);
   void refresh_gravity(GravitySideWork side);
   // The per-particle stages (world.cpp): force totals (`forces`), the
   // closing half-kick, the next half-kick with the drift (`drift`).
   void particle_pass(bool forces, bool closing_kick, bool drift);
+  // particle_pass() over the particles [b, e) on thread t (of a team whose
+  // ranges ascend with t; collect_escapes() after the team).
+  void particle_range(bool forces, bool closing_kick, bool drift, std::size_t b, std::size_t e,
+                      int t);
   void collect_escapes(int ranges);  // escaped_by_thread -> escaped, after a drift
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
   void report_stiffness() const;  // throws if a contact breaks the omega dt bound

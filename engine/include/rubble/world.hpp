@@ -216,9 +216,11 @@ class World {
   // normal stiffness S_n = dF_n/d(delta) makes the step unstable
   // (dt * sqrt(S_n / m_eff) > 1, i.e. fewer than ~4 steps per collision);
   // or if two centres coincide. After such an error the
-  // world is left partway through the failed step (positions advanced,
-  // forces stale): discard it or load a checkpoint; do not step it again.
-  // step(n) stops at the failing step (step_count() tells which).
+  // world is left partway through the failed step (positions and velocities
+  // after its drift, the same for any thread count; the force totals
+  // partial and marked stale, so a further step() evaluates them first):
+  // discard it or load a checkpoint. step(n) stops at the failing step
+  // (step_count() tells which).
   void step();
   void step(int n);
 
