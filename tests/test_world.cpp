@@ -612,48 +612,65 @@ TEST(World, ContactErrorLeavesTheSameStateOnAnyThreadCount) {
   // in the same parallel region; when the contacts are about to be reported
   // (here: one sphere driven deep into its neighbour) it must not, so that
   // the world stays exactly where one thread leaves it: after the failing
-  // step's drift, before its forces are applied.
-  // (The force totals are not compared: the failed evaluation leaves them
-  // partial, differently per split, and the world re-evaluates them.)
-  std::vector<std::string> messages;
-  std::vector<std::vector<double>> states;
-  for (const int threads : {1, 2}) {
-    World w = test::make_cluster(55, threads);
-    Effects e = w.def().effects;
-    e.gravity = GravityMode::none;
-    w.set_effects(e);
-    const int p = 55 * 40 + 30;  // inside the second contact chunk
-    w.set_velocity(p, 60.0, 0.0);
-    try {
-      w.step(200);
-      FAIL() << "no error on " << threads << " thread(s)";
-    } catch (const Error& err) {
-      messages.push_back(err.what());
-    }
-    EXPECT_LT(w.step_count(), 200);
-    auto kinematics = [&w] {
-      const StateView v = w.state();
-      std::vector<double> all;
-      for (const auto& a : {v.x, v.y, v.vx, v.vy, v.angle, v.omega}) {
-        all.insert(all.end(), a.begin(), a.end());
+  // step's drift, before its forces are applied, with complete contact
+  // totals (two chunks leave some to the particle pass) and, with tree
+  // gravity, the refreshed gravity (two threads refresh it beside the
+  // contact stage, one thread first). Also in step(1), whose failing step
+  // has no drift after it.
+  for (const bool gravity : {false, true}) {
+    for (const int run : {200, 1}) {
+      std::vector<std::string> messages;
+      std::vector<std::uint64_t> hashes;
+      std::vector<std::vector<double>> states;
+      for (const int threads : {1, 2}) {
+        World w = test::make_cluster(55, threads);
+        Effects e = w.def().effects;
+        e.gravity = gravity ? GravityMode::self : GravityMode::none;
+        e.gravity_method = GravityMethod::tree;
+        e.gravity_every = 1;  // the failing step refreshes gravity
+        e.viscous_damping = gravity ? 0.05 : 0.0;
+        w.set_effects(e);
+        w.step(3);
+        ASSERT_GT(w.contacts().size(), 4096u);  // two chunks on two threads
+        const int p = 55 * 40 + 30;             // in the second chunk
+        w.set_velocity(p, 60.0, 0.0);
+        try {
+          for (int k = 0; k < 200; k += run) w.step(run);
+          FAIL() << "no error on " << threads << " thread(s)";
+        } catch (const Error& err) {
+          messages.push_back(err.what());
+        }
+        EXPECT_LT(w.step_count(), 203);
+        hashes.push_back(w.state_hash());
+        auto kinematics = [&w] {
+          const StateView v = w.state();
+          std::vector<double> all;
+          for (const auto& a : {v.x, v.y, v.vx, v.vy, v.angle, v.omega}) {
+            all.insert(all.end(), a.begin(), a.end());
+          }
+          return all;
+        };
+        states.push_back(kinematics());
+        // Stepping on evaluates the forces again first (not kicking with
+        // stale totals): it meets the same overlap before anything moves.
+        EXPECT_THROW(w.step(), Error);
+        states.push_back(kinematics());
       }
-      return all;
-    };
-    states.push_back(kinematics());
-    // Stepping on evaluates the forces again first (not kicking with the
-    // partial totals, which differ per split): it meets the same overlap
-    // before anything moves.
-    EXPECT_THROW(w.step(), Error);
-    states.push_back(kinematics());
-  }
-  ASSERT_EQ(messages.size(), 2u);
-  EXPECT_NE(messages[0].find("too large"), std::string::npos) << messages[0];
-  EXPECT_EQ(messages[0], messages[1]);
-  ASSERT_EQ(states.size(), 4u);
-  for (std::size_t k = 1; k < states.size(); ++k) {
-    ASSERT_EQ(states[0].size(), states[k].size());
-    EXPECT_EQ(std::memcmp(states[0].data(), states[k].data(), states[0].size() * sizeof(double)), 0)
-        << "state " << k << " (1 thread after the error, after a retry; 2 threads, the same)";
+      const std::string where = std::string(gravity ? "tree gravity" : "contacts only") +
+                                ", steps of " + std::to_string(run);
+      ASSERT_EQ(messages.size(), 2u) << where;
+      EXPECT_NE(messages[0].find("too large"), std::string::npos) << messages[0];
+      EXPECT_EQ(messages[0], messages[1]) << where;
+      EXPECT_EQ(hashes[0], hashes[1]) << where << ": the whole state after the error";
+      ASSERT_EQ(states.size(), 4u);
+      for (std::size_t k = 1; k < states.size(); ++k) {
+        ASSERT_EQ(states[0].size(), states[k].size());
+        EXPECT_EQ(
+            std::memcmp(states[0].data(), states[k].data(), states[0].size() * sizeof(double)), 0)
+            << where << ", state " << k
+            << " (1 thread after the error, after a retry; 2 threads, the same)";
+      }
+    }
   }
 }
 

@@ -231,8 +231,9 @@ int for_ranges(int threads, std::size_t items, Body&& body) {
 // a microsecond, the work of ~1000 particles or ~500 pairs.
 constexpr std::size_t kMinParallelParticles = 2048;
 constexpr std::size_t kMinParallelPairs = 2048;
-// Particles per block of the drift: the update, then the escape test of the
-// same block while it is in L1 (see particle_pass).
+// Particles per block of the drift: the update with the escape test, then
+// (rarely) the list of the block's escaped particles while it is in L1 (see
+// particle_range).
 constexpr std::size_t kDriftBlock = 256;
 
 }  // namespace
@@ -275,7 +276,7 @@ void World::Impl::update_broadphase() {
   counters.proxy_moves += moved;
 }
 
-int World::Impl::evaluate_contacts(double dt_history, int max_chunks, const ThenPass* then) {
+int World::Impl::evaluate_contacts(double dt_history, int max_chunks, ThenPass then) {
   // The pair list is the one the history was written for: read it by index.
   const bool hist_valid = pair_hist_version == broadphase.version();
   // Otherwise the history comes from the last contacts (merge-joined), kept
@@ -369,11 +370,11 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, const Then
         o.hist_out = pair_hist.data() + b;
         contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history, o);
       }
-      if ((chunks == 2 && nt == 2) || then != nullptr) {
+      if ((chunks == 2 && nt == 2) || then != ThenPass::kNone) {
 #pragma omp barrier
         if (chunks == 2 && nt == 2 && t == 1) move_down(1, outs[0].count);
       }
-      if (then != nullptr) {
+      if (then != ThenPass::kNone) {
         // The particle pass in the same team (one parallel region a step
         // instead of two), unless the checks below will throw: then the
         // state stays as it was before the pass. Every thread reads the
@@ -386,7 +387,8 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, const Then
           const auto items = static_cast<std::size_t>(n), ut = static_cast<std::size_t>(t),
                      un = static_cast<std::size_t>(nt);
           const auto t0 = Clock::now();
-          particle_range(true, true, then->drift, items * ut / un, items * (ut + 1) / un, t);
+          particle_range(true, true, then == ThenPass::kCloseAndDrift, items * ut / un,
+                         items * (ut + 1) / un, t);
           if (t == 0) {
             passed = nt;
             then_seconds = seconds_since(t0);  // thread 0's share, for StageTimes
@@ -410,7 +412,13 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, const Then
     counters.sliding_events += outs[c].sliding;
     counters.rolling_events += outs[c].rolling;
   }
-  if (w.fraction > contact_params.max_overlap_fraction) report_overlap(w);
+  const bool overlap_error = w.fraction > contact_params.max_overlap_fraction;
+  if ((overlap_error || excess > 0) && totals_gathered) [[unlikely]] {
+    // The totals the failed step leaves are those of one thread: complete.
+    sum_gathered_totals(0, static_cast<std::size_t>(n));
+    totals_gathered = false;
+  }
+  if (overlap_error) report_overlap(w);
   if (excess > 0) [[unlikely]] {
     report_stiffness();
   }
@@ -681,6 +689,37 @@ UpdateFn pick_update(GravityMode gravity, bool drag) {
 
 }  // namespace
 
+void World::Impl::sum_gathered_totals(std::size_t b, std::size_t e) {
+  // Each in the order of the serial loop over the sorted contacts: its pairs
+  // as j (smaller i), then as i.
+  const PairForce* pf = pair_forces.data();
+  const std::int32_t* first_i = broadphase.first_of_i();
+  const std::int32_t* first_j = broadphase.first_of_j();
+  const std::int32_t* by_j = broadphase.pairs_by_j();
+  const auto* g0 = std::lower_bound(gathered_ids.data(), gathered_ids.data() + gathered_ids.size(),
+                                    static_cast<std::int32_t>(b));
+  for (const auto* g = g0;
+       g != gathered_ids.data() + gathered_ids.size() && static_cast<std::size_t>(*g) < e; ++g) {
+    const auto s = static_cast<std::size_t>(*g);
+    double f_x = 0, f_y = 0, tq = 0;
+    for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
+      const PairForce& f = pf[by_j[q]];
+      f_x -= f.fx;
+      f_y -= f.fy;
+      tq += f.tj;
+    }
+    for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
+      const PairForce& f = pf[q];
+      f_x += f.fx;
+      f_y += f.fy;
+      tq += f.ti;
+    }
+    fx[s] = f_x;
+    fy[s] = f_y;
+    torque[s] = tq;
+  }
+}
+
 void World::Impl::particle_range(bool forces, bool closing_kick, bool drift, std::size_t b,
                                  std::size_t e, int t) {
   // The per-particle stages of a step, in one pass over each particle:
@@ -733,50 +772,22 @@ void World::Impl::particle_range(bool forces, bool closing_kick, bool drift, std
   if (!forces) {
     update = pick_update<false, false, true>(gravity, drag);
   } else if (!closing_kick) {
-    update = pick_update<true, false, false>(gravity, drag);
+    update = drift ? pick_update<true, false, true>(gravity, drag)
+                   : pick_update<true, false, false>(gravity, drag);
   } else if (drift) {
     update = pick_update<true, true, true>(gravity, drag);
   } else {
     update = pick_update<true, true, false>(gravity, drag);
   }
-  const PairForce* pf = pair_forces.data();
-  const std::int32_t* first_i = broadphase.first_of_i();
-  const std::int32_t* first_j = broadphase.first_of_j();
-  const std::int32_t* by_j = broadphase.pairs_by_j();
   const auto bp_n = static_cast<std::size_t>(broadphase.size());
-  if (gather) {
-    // The gathered particles' contact totals, from their pair forces.
-    const auto* g0 =
-        std::lower_bound(gathered_ids.data(), gathered_ids.data() + gathered_ids.size(),
-                         static_cast<std::int32_t>(b));
-    for (const auto* g = g0;
-         g != gathered_ids.data() + gathered_ids.size() && static_cast<std::size_t>(*g) < e; ++g) {
-      const auto s = static_cast<std::size_t>(*g);
-      double f_x = 0, f_y = 0, tq = 0;
-      for (std::int32_t q = first_j[s]; q < first_j[s + 1]; ++q) {
-        const PairForce& f = pf[by_j[q]];
-        f_x -= f.fx;
-        f_y -= f.fy;
-        tq += f.tj;
-      }
-      for (std::int32_t q = first_i[s]; q < first_i[s + 1]; ++q) {
-        const PairForce& f = pf[q];
-        f_x += f.fx;
-        f_y += f.fy;
-        tq += f.ti;
-      }
-      fx[s] = f_x;
-      fy[s] = f_y;
-      torque[s] = tq;
-    }
-  }
+  if (gather) sum_gathered_totals(b, e);
   auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
   if (drift) esc.clear();
   for (std::size_t b0 = b; b0 < e; b0 += kDriftBlock) {
     const std::size_t e0 = std::min(e, b0 + kDriftBlock);
     // The escape test's slow path (push_back is a call) only for a
     // block in which some particle escaped.
-    if (update(arrays, b0, e0) && drift) {
+    if (update(arrays, b0, e0)) {
       for (std::size_t s = b0; s < std::min(e0, bp_n); ++s) {
         const int p = static_cast<int>(s);
         if (broadphase.escaped(p, x[s], y[s])) [[unlikely]] {
@@ -842,16 +853,22 @@ void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_k
     stage_times.contacts += stage.contacts_s;
     stage_times.gravity += std::max(0.0, both - stage.broadphase_s - stage.contacts_s);
   } else {
+    // Gravity first (it does not depend on the contacts): then a failing
+    // contact stage leaves the same refreshed gravity as the side path, and
+    // the contact pass's team can go on to the particle pass (one parallel
+    // region a step instead of two: a two-thread contacts-only step ~4%
+    // faster, measured).
     auto t = Clock::now();
+    if (refresh) refresh_gravity({});
+    stage_times.gravity += seconds_since(t);
+    t = Clock::now();
     update_broadphase();
     stage_times.broadphase += seconds_since(t);
     t = Clock::now();
-    // Without a gravity refresh in between, the contact pass's team goes
-    // on to the particle pass (measured: one parallel region a step
-    // instead of two: a two-thread contacts-only step ~4% faster).
-    const ThenPass then{then_drift};
-    const bool fused = closing_kick && !(refresh && e.gravity == GravityMode::self);
-    const int ranges = evaluate_contacts(dt_history, kMaxChunks, fused ? &then : nullptr);
+    const ThenPass then = !closing_kick ? ThenPass::kNone
+                          : then_drift  ? ThenPass::kCloseAndDrift
+                                        : ThenPass::kClose;
+    const int ranges = evaluate_contacts(dt_history, kMaxChunks, then);
     if (ranges > 0) {
       // The pass's time (on the first thread) counts as integration.
       const double both = seconds_since(t);
@@ -862,9 +879,6 @@ void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_k
       return;
     }
     stage_times.contacts += seconds_since(t);
-    t = Clock::now();
-    if (refresh) refresh_gravity({});
-    stage_times.gravity += seconds_since(t);
   }
   const auto t = Clock::now();
   // then_drift only with the closing kick (the next step opens after it).

@@ -115,14 +115,13 @@ struct World::Impl {
   void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick, bool then_drift);
   void update_broadphase();
   // Over at most max_chunks chunks (in [1, kMaxChunks]), one per thread.
-  // With `then`, the contact pass's team goes on to run that particle pass
-  // (forces, the closing kick, the drift if then->drift) unless the
-  // contacts are about to be reported as an error: returns its ranges
-  // (collect_escapes() is the caller's), 0 if it did not run.
-  struct ThenPass {
-    bool drift;
-  };
-  int evaluate_contacts(double dt_history, int max_chunks, const ThenPass* then = nullptr);
+  // With `then` (not kNone), the contact pass's team goes on to that
+  // particle pass (forces and the closing kick, and the drift for
+  // kCloseAndDrift) unless the contacts are about to be reported as an
+  // error: returns its ranges (collect_escapes() is the caller's), 0 if it
+  // did not run.
+  enum class ThenPass { kNone, kClose, kCloseAndDrift };
+  int evaluate_contacts(double dt_history, int max_chunks, ThenPass then = ThenPass::kNone);
   double then_seconds = 0;  // the `then` pass's time on the first thread (StageTimes)
   // split, gathered, pair_gathered for this pair list (prev: the last contacts)
   void update_split(int chunks, std::span<const Contact> prev);
@@ -134,6 +133,9 @@ struct World::Impl {
   // ranges ascend with t; collect_escapes() after the team).
   void particle_range(bool forces, bool closing_kick, bool drift, std::size_t b, std::size_t e,
                       int t);
+  // The contact totals of the gathered particles in [b, e), from their
+  // pair forces (after a multi-chunk contact pass).
+  void sum_gathered_totals(std::size_t b, std::size_t e);
   void collect_escapes(int ranges);  // escaped_by_thread -> escaped, after a drift
   [[noreturn]] void report_overlap(const OverlapReport& worst) const;
   void report_stiffness() const;  // throws if a contact breaks the omega dt bound
