@@ -70,6 +70,7 @@ class Broadphase {
   }
   // escaped() as data, for a loop that tests many particles inline: p
   // escaped iff p < n and (x - anchor_x[p])^2 + (y - anchor_y[p])^2 > reach2.
+  // The anchors hold reserve()'s capacity entries (those from n on: stale).
   struct EscapeTest {
     const double* anchor_x;
     const double* anchor_y;

@@ -600,8 +600,12 @@ bool update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
   const double* __restrict anchor_x = a.escape.anchor_x;
   const double* __restrict anchor_y = a.escape.anchor_y;
   const double reach2 = a.escape.reach2;
-  const std::size_t tested = std::min(e, static_cast<std::size_t>(std::max(a.escape.n, 0)));
-  bool escaped = false;
+  // The largest d^2 - reach^2 (> 0: some particle may have escaped). A
+  // double, not a flag: the loop needs every general register for its
+  // pointers, and a flag went to the stack (a load and store per particle).
+  // Particles without a proxy (added since the last update, ids >= n) may
+  // test against stale anchors: a false alarm only costs the exact test.
+  double escape = -INFINITY;
   for (std::size_t s = b; s < e; ++s) {
     double f_x = 0, f_y = 0, t = 0;
     double v_x = pvx[s], v_y = pvy[s], w = pw[s];
@@ -646,9 +650,8 @@ bool update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
       px[s] = x_new;
       py[s] = y_new;
       pa[s] += dt * w;
-      const double ex = x_new - anchor_x[s < tested ? s : 0];
-      const double ey = y_new - anchor_y[s < tested ? s : 0];
-      escaped |= s < tested && ex * ex + ey * ey > reach2;
+      const double ex = x_new - anchor_x[s], ey = y_new - anchor_y[s];
+      escape = std::max(escape, ex * ex + ey * ey - reach2);
       if constexpr (kForces) {
         // Radius and mass stay: kick_drift(), which starts every step(n),
         // wrote the whole body.
@@ -667,7 +670,7 @@ bool update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
       pw[s] = w;
     }
   }
-  return escaped;
+  return escape > 0;
 }
 
 using UpdateFn = bool (*)(const PassArrays&, std::size_t, std::size_t);
