@@ -175,7 +175,9 @@ struct Counters {
 // step's cost minus a few clock reads. When tree gravity is refreshed on two
 // threads, the broadphase and contacts run on the second thread while the
 // first builds the tree: they count their own time, gravity the rest of
-// that combined stage.
+// that combined stage. When the contact pass runs in chunks (several
+// threads), its team goes on to the kicks and the drift: integrate counts
+// the first thread's share of them, contacts the rest of that stage.
 struct StageTimes {
   double broadphase = 0, contacts = 0, gravity = 0, integrate = 0;
 };

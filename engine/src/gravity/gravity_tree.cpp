@@ -830,9 +830,12 @@ void GravityTree::Impl::evaluate(double g, std::span<double> ax, std::span<doubl
   Scratch& s = scratch[static_cast<std::size_t>(omp_get_thread_num())];
   const double far_unit = mass_unit * inv_lambda * inv_lambda;
   {
-    // Any schedule gives the same results (each group is self-contained);
-    // dynamic balances groups of different cost.
-#pragma omp for schedule(dynamic, 4) nowait
+    // Any schedule gives the same results (each group is self-contained).
+    // Guided balances groups of different cost with fewer grabs of the
+    // shared counter than dynamic, 4 (each moves its cache line between the
+    // cores): bench/ab/compare, two threads, 0.983 per tree call, 0.980 per
+    // full step.
+#pragma omp for schedule(guided) nowait
     for (long gi = 0; gi < groups; ++gi) {
       const auto begin = static_cast<std::uint32_t>(gi) * kGroup;
       const std::uint32_t end = std::min(particles, begin + kGroup);
