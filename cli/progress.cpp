@@ -17,24 +17,33 @@ void Progress::update(std::int64_t step, double sim_time_s, const std::string& e
   const auto now = std::chrono::steady_clock::now();
   // A terminal gets ~10 redraws a second; a log gets a line every 10 s.
   const auto interval = tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000);
+  if (base_step_ < 0) {
+    base_step_ = step;
+    base_ = now;
+  }
   if (now - last_ < interval) return;
   last_ = now;
-  const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double rate = elapsed > 0 ? static_cast<double>(step) / elapsed : 0.0;
-  char eta[32] = "?";
+  // Steps since the first update over the time since: the first update
+  // itself has no rate yet (one that counted from the display's creation
+  // would claim millions of steps a second for a display created lazily).
+  const double elapsed = std::chrono::duration<double>(now - base_).count();
+  const double rate =
+      step > base_step_ && elapsed > 0 ? static_cast<double>(step - base_step_) / elapsed : 0.0;
+  char speed[32] = "? steps/s", eta[32] = "?";
+  if (rate > 0) std::snprintf(speed, sizeof speed, "%.0f steps/s", rate);
   if (total_ > 0 && rate > 0) {
     const double left = static_cast<double>(total_ - step) / rate;
     std::snprintf(eta, sizeof eta, "%.0f s", left);
   }
   char line[256];
   if (total_ > 0) {
-    std::snprintf(
-        line, sizeof line, "%s: step %lld/%lld (%4.1f%%)  t = %.4g s  %.0f steps/s  ETA %s",
-        label_.c_str(), static_cast<long long>(step), static_cast<long long>(total_),
-        100.0 * static_cast<double>(step) / static_cast<double>(total_), sim_time_s, rate, eta);
+    std::snprintf(line, sizeof line, "%s: step %lld/%lld (%4.1f%%)  t = %.4g s  %s  ETA %s",
+                  label_.c_str(), static_cast<long long>(step), static_cast<long long>(total_),
+                  100.0 * static_cast<double>(step) / static_cast<double>(total_), sim_time_s,
+                  speed, eta);
   } else {
-    std::snprintf(line, sizeof line, "%s: step %lld  t = %.4g s  %.0f steps/s", label_.c_str(),
-                  static_cast<long long>(step), sim_time_s, rate);
+    std::snprintf(line, sizeof line, "%s: step %lld  t = %.4g s  %s", label_.c_str(),
+                  static_cast<long long>(step), sim_time_s, speed);
   }
   std::fprintf(stderr, tty_ ? "\r%s %s\033[K" : "%s %s\n", line, extra.c_str());
   std::fflush(stderr);

@@ -21,6 +21,10 @@ class Progress {
   std::string label_;
   std::int64_t total_;
   std::chrono::steady_clock::time_point start_, last_;
+  // The first update's step and time: the rate counts from there (a caller
+  // may create the display at its first report, or resume a run midway).
+  std::int64_t base_step_ = -1;
+  std::chrono::steady_clock::time_point base_;
   bool tty_;
 };
 

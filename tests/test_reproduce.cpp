@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "progress.hpp"
 #include "reproduce.hpp"
 #include "rubble/scenario.hpp"
 
@@ -34,6 +35,22 @@ every_steps = 25
 )";
 
 }  // namespace
+
+TEST(Progress, FirstReportClaimsNoRate) {
+  // `rubble run` creates its display at the runner's first report, after a
+  // first run of up to 100 steps (or later, when it resumes a run): a rate
+  // counted from the display's creation claimed millions of steps a second
+  // and an ETA of 0 s. The rate counts from the first report instead.
+  testing::internal::CaptureStderr();
+  {
+    rubble::cli::Progress p("run", 5336);
+    p.update(50, 0.087);
+  }
+  const std::string line = testing::internal::GetCapturedStderr();
+  EXPECT_NE(line.find("run: step 50/5336"), std::string::npos) << line;
+  EXPECT_NE(line.find("? steps/s"), std::string::npos) << line;
+  EXPECT_NE(line.find("ETA ?"), std::string::npos) << line;
+}
 
 TEST(Reproduce, AdaptScenarioTextReplacesAggregateDropsRendersScalesDuration) {
   const std::string t = adapt_scenario_text(kScenario, "/abs/agg.h5", 0.5, 10);
