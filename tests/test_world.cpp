@@ -631,8 +631,10 @@ TEST(World, ContactErrorLeavesTheSameStateOnAnyThreadCount) {
         e.viscous_damping = gravity ? 0.05 : 0.0;
         w.set_effects(e);
         w.step(3);
-        ASSERT_GT(w.contacts().size(), 4096u);  // two chunks on two threads
-        const int p = 55 * 40 + 30;             // in the second chunk
+        // Two chunks on two threads (contacts only; with the tree refreshed
+        // every step, the contact stage runs beside it as one chunk).
+        ASSERT_GT(w.contacts().size(), 4096u);
+        const int p = 55 * 40 + 30;  // past the middle of the ids: the second chunk
         w.set_velocity(p, 60.0, 0.0);
         try {
           for (int k = 0; k < 200; k += run) w.step(run);

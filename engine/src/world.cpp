@@ -249,10 +249,6 @@ void World::Impl::resize_thread_buffers() {
   for (auto& e : escaped_by_thread) e.reserve(cap);
 }
 
-void World::Impl::kick_drift() {
-  particle_pass(false, false, true);
-}
-
 void World::Impl::collect_escapes(int ranges) {
   // Ranges are ascending and concatenated in thread order: ascending ids.
   escaped.clear();
@@ -276,7 +272,8 @@ void World::Impl::update_broadphase() {
   counters.proxy_moves += moved;
 }
 
-int World::Impl::evaluate_contacts(double dt_history, int max_chunks, ThenPass then) {
+World::Impl::TeamPass World::Impl::evaluate_contacts(double dt_history, int max_chunks,
+                                                     std::optional<ParticlePass> then) {
   // The pair list is the one the history was written for: read it by index.
   const bool hist_valid = pair_hist_version == broadphase.version();
   // Otherwise the history comes from the last contacts (merge-joined), kept
@@ -287,7 +284,7 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, ThenPass t
   totals_gathered = false;
   if (!def.effects.contacts) {
     pair_hist_version = ~std::uint64_t{0};
-    return 0;
+    return {};
   }
   const std::span<const Broadphase::Pair> pairs = broadphase.pairs();
   const std::span<const Contact> prev(prev_contacts);
@@ -312,7 +309,7 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, ThenPass t
   // contact list (and everything after it) is identical for any thread count.
   const int chunks = std::min(threads_for(pairs.size(), kMinParallelPairs), max_chunks);
   KernelOutput outs[kMaxChunks];
-  int passed = 0;  // ranges of the particle pass run in the team
+  TeamPass passed;  // the particle pass run in the team, if it was
   // Chunk 0 writes straight into the list (resize does not initialise).
   contacts.resize(pairs.size());
   if (chunks == 1) {
@@ -329,7 +326,7 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, ThenPass t
     contacts.resize(outs[0].count);
   } else {
     update_split(chunks, prev);
-    totals_gathered = split_gathers;
+    totals_gathered = !gathered_ids.empty();
     const std::int32_t* first_i = broadphase.first_of_i();
     // Chunk c writes its contacts in place from its first pair's index on
     // (it has at most as many contacts as pairs), so that the list needs no
@@ -364,17 +361,17 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, ThenPass t
         o.total_fy = fy.data();
         o.total_torque = torque.data();
         // No gathered particle: the pass without the checks (Sink::kTotals).
-        o.pair_gathered = split_gathers ? pair_gathered.data() + b : nullptr;
+        o.pair_gathered = totals_gathered ? pair_gathered.data() + b : nullptr;
         o.forces = pair_forces.data() + b;
         o.hist_in = hist_valid ? pair_hist.data() + b : nullptr;
         o.hist_out = pair_hist.data() + b;
         contact_pass(contact_params, bodies.data(), pairs.subspan(b, e - b), prev, dt_history, o);
       }
-      if ((chunks == 2 && nt == 2) || then != ThenPass::kNone) {
+      if ((chunks == 2 && nt == 2) || then) {
 #pragma omp barrier
         if (chunks == 2 && nt == 2 && t == 1) move_down(1, outs[0].count);
       }
-      if (then != ThenPass::kNone) {
+      if (then) {
         // The particle pass in the same team (one parallel region a step
         // instead of two), unless the checks below will throw: then the
         // state stays as it was before the pass. Every thread reads the
@@ -387,12 +384,8 @@ int World::Impl::evaluate_contacts(double dt_history, int max_chunks, ThenPass t
           const auto items = static_cast<std::size_t>(n), ut = static_cast<std::size_t>(t),
                      un = static_cast<std::size_t>(nt);
           const auto t0 = Clock::now();
-          particle_range(true, true, then == ThenPass::kCloseAndDrift, items * ut / un,
-                         items * (ut + 1) / un, t);
-          if (t == 0) {
-            passed = nt;
-            then_seconds = seconds_since(t0);  // thread 0's share, for StageTimes
-          }
+          particle_range(*then, items * ut / un, items * (ut + 1) / un, t);
+          if (t == 0) passed = {nt, seconds_since(t0)};
         }
       }
     }
@@ -433,9 +426,10 @@ void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
   const std::int32_t* first_i = broadphase.first_of_i();
   const std::int32_t* first_j = broadphase.first_of_j();
   const std::int32_t* by_j = broadphase.pairs_by_j();
-  // Chunks of about equal cost: a touching pair costs about twice a
-  // candidate that does not touch (the law and the records after the
-  // test; measured: weights 2 and 4 balanced worse); the last step's
+  // Chunks of about equal cost: a touching pair weighs two candidates that
+  // do not touch (the law and the records after the test; measured with
+  // bench/ab/compare: 3 was slower, 3 and 5 within noise after the test
+  // loop stopped storing the block's inputs); the last step's
   // contacts tell which touch (after a change of the thread count alone,
   // `prev` may be older: only the balance suffers). Chunk c starts at the
   // first particle at which c/chunks of the whole cost has gone before.
@@ -458,7 +452,6 @@ void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
   split[chunks] = n;
   // A particle is gathered if its first pair as j (the one with the
   // smallest i) belongs to an earlier chunk.
-  split_gathers = false;
   gathered_ids.clear();
   for (int c = 0; c < chunks; ++c) {
     for (std::int32_t p = split[c]; p < split[c + 1]; ++p) {
@@ -467,7 +460,6 @@ void World::Impl::update_split(int chunks, std::span<const Contact> prev) {
                      pairs[static_cast<std::size_t>(by_j[first_j[s]])].i < split[c];
       gathered[s] = g ? 1 : 0;
       if (g) gathered_ids.push_back(p);
-      split_gathers = split_gathers || g;
     }
   }
   for (std::size_t q = 0; q < pairs.size(); ++q) {
@@ -575,8 +567,11 @@ struct PassArrays {
 // stages and effects (no test per particle; see particle_pass for what
 // each stage does). With the drift, returns whether any of them escaped
 // (Broadphase::escaped(), tested branch-free at the new position).
-template <bool kForces, bool kClosing, bool kDrift, GravityMode kGravity, bool kDrag>
+template <ParticlePass kPass, GravityMode kGravity, bool kDrag>
 bool update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
+  constexpr bool kForces = kPass != ParticlePass::kOpen;
+  constexpr bool kClosing = kPass == ParticlePass::kClose || kPass == ParticlePass::kCloseAndOpen;
+  constexpr bool kDrift = kPass == ParticlePass::kOpen || kPass == ParticlePass::kCloseAndOpen;
   constexpr bool kAdds = kGravity != GravityMode::none || kDrag;
   double* __restrict pfx = a.fx;
   double* __restrict pfy = a.fy;
@@ -653,7 +648,7 @@ bool update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
       const double ex = x_new - anchor_x[s], ey = y_new - anchor_y[s];
       escape = std::max(escape, ex * ex + ey * ey - reach2);
       if constexpr (kForces) {
-        // Radius and mass stay: kick_drift(), which starts every step(n),
+        // Radius and mass stay: the kOpen pass, which starts every step(n),
         // wrote the whole body.
         pb[s].x = x_new;
         pb[s].y = y_new;
@@ -675,18 +670,31 @@ bool update_particles(const PassArrays& a, std::size_t b, std::size_t e) {
 
 using UpdateFn = bool (*)(const PassArrays&, std::size_t, std::size_t);
 
-template <bool kForces, bool kClosing, bool kDrift>
+template <ParticlePass kPass>
 UpdateFn pick_update(GravityMode gravity, bool drag) {
   switch (gravity) {
     case GravityMode::self:
-      return drag ? &update_particles<kForces, kClosing, kDrift, GravityMode::self, true>
-                  : &update_particles<kForces, kClosing, kDrift, GravityMode::self, false>;
+      return drag ? &update_particles<kPass, GravityMode::self, true>
+                  : &update_particles<kPass, GravityMode::self, false>;
     case GravityMode::uniform:
-      return drag ? &update_particles<kForces, kClosing, kDrift, GravityMode::uniform, true>
-                  : &update_particles<kForces, kClosing, kDrift, GravityMode::uniform, false>;
+      return drag ? &update_particles<kPass, GravityMode::uniform, true>
+                  : &update_particles<kPass, GravityMode::uniform, false>;
     default:
-      return drag ? &update_particles<kForces, kClosing, kDrift, GravityMode::none, true>
-                  : &update_particles<kForces, kClosing, kDrift, GravityMode::none, false>;
+      return drag ? &update_particles<kPass, GravityMode::none, true>
+                  : &update_particles<kPass, GravityMode::none, false>;
+  }
+}
+
+UpdateFn pick_update(ParticlePass pass, GravityMode gravity, bool drag) {
+  switch (pass) {
+    case ParticlePass::kOpen:
+      return pick_update<ParticlePass::kOpen>(gravity, drag);
+    case ParticlePass::kForces:
+      return pick_update<ParticlePass::kForces>(gravity, drag);
+    case ParticlePass::kClose:
+      return pick_update<ParticlePass::kClose>(gravity, drag);
+    default:
+      return pick_update<ParticlePass::kCloseAndOpen>(gravity, drag);
   }
 }
 
@@ -723,20 +731,19 @@ void World::Impl::sum_gathered_totals(std::size_t b, std::size_t e) {
   }
 }
 
-void World::Impl::particle_range(bool forces, bool closing_kick, bool drift, std::size_t b,
-                                 std::size_t e, int t) {
+void World::Impl::particle_range(ParticlePass pass, std::size_t b, std::size_t e, int t) {
   // The per-particle stages of a step, in one pass over each particle:
-  // - forces: each particle's total, in one fixed order: its contact forces
+  // - the forces (all but kOpen): each particle's total, in one fixed order: its contact forces
   //   in pair order (the pairs where it is j come first: they have the
   //   smaller i), then gravity, then drag. This is exactly the order of a
   //   serial loop over the sorted contacts. The contact pass has already
   //   summed the contact forces in that order (a one-thread contacts-only
   //   step ~6% cheaper than gathering pair forces here), except for the
   //   gathered particles, whose pair forces are summed here first (into
-  //   the totals, which the update then reads like any other). Without
-  //   `forces`, the totals of the last evaluation are used as they are.
-  // - closing_kick: the half-kick that closes the step.
-  // - drift: the half-kick that opens the next step, the drift, the packed
+  //   the totals, which the update then reads like any other). kOpen uses
+  //   the totals of the last evaluation as they are.
+  // - the closing half-kick (kClose, kCloseAndOpen).
+  // - the opening (kOpen, kCloseAndOpen): the half-kick, the drift, the packed
   //   bodies for the contact pass and the broadphase's escape test at the
   //   new position. Closing one step and opening the next in one pass (in
   //   World::step(count)) makes the same operations on the same values as
@@ -744,7 +751,8 @@ void World::Impl::particle_range(bool forces, bool closing_kick, bool drift, std
   // Blocks of kDriftBlock particles: the update with the escape test, then
   // (rarely) the list of the block's escaped particles while it is in L1.
   const bool with_contacts = def.effects.contacts;
-  const bool gather = forces && with_contacts && totals_gathered;
+  const bool drift = pass == ParticlePass::kOpen || pass == ParticlePass::kCloseAndOpen;
+  const bool gather = pass != ParticlePass::kOpen && with_contacts && totals_gathered;
   const PassArrays arrays{fx.data(),
                           fy.data(),
                           torque.data(),
@@ -769,19 +777,7 @@ void World::Impl::particle_range(bool forces, bool closing_kick, bool drift, std
                           def.dt,
                           with_contacts,
                           broadphase.escape_test()};
-  const GravityMode gravity = def.effects.gravity;
-  const bool drag = def.effects.viscous_damping > 0;
-  UpdateFn update = nullptr;
-  if (!forces) {
-    update = pick_update<false, false, true>(gravity, drag);
-  } else if (!closing_kick) {
-    update = drift ? pick_update<true, false, true>(gravity, drag)
-                   : pick_update<true, false, false>(gravity, drag);
-  } else if (drift) {
-    update = pick_update<true, true, true>(gravity, drag);
-  } else {
-    update = pick_update<true, true, false>(gravity, drag);
-  }
+  const UpdateFn update = pick_update(pass, def.effects.gravity, def.effects.viscous_damping > 0);
   const auto bp_n = static_cast<std::size_t>(broadphase.size());
   if (gather) sum_gathered_totals(b, e);
   auto& esc = escaped_by_thread[static_cast<std::size_t>(t)];
@@ -801,13 +797,12 @@ void World::Impl::particle_range(bool forces, bool closing_kick, bool drift, std
   }
 }
 
-void World::Impl::particle_pass(bool forces, bool closing_kick, bool drift) {
+void World::Impl::particle_pass(ParticlePass pass) {
   const int threads = threads_for(static_cast<std::size_t>(n), kMinParallelParticles);
   const int ranges =
-      for_ranges(threads, static_cast<std::size_t>(n), [&](std::size_t b, std::size_t e, int t) {
-        particle_range(forces, closing_kick, drift, b, e, t);
-      });
-  if (drift) collect_escapes(ranges);
+      for_ranges(threads, static_cast<std::size_t>(n),
+                 [&](std::size_t b, std::size_t e, int t) { particle_range(pass, b, e, t); });
+  if (pass == ParticlePass::kOpen || pass == ParticlePass::kCloseAndOpen) collect_escapes(ranges);
 }
 
 namespace {
@@ -837,8 +832,7 @@ void run_contact_stage(void* context) {
 
 }  // namespace
 
-void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_kick,
-                                 bool then_drift) {
+void World::Impl::compute_forces(double dt_history, bool refresh, ParticlePass pass) {
   const Effects& e = def.effects;
   if (refresh && e.gravity == GravityMode::self && e.gravity_method == GravityMethod::tree &&
       def.threads == 2) {
@@ -868,24 +862,19 @@ void World::Impl::compute_forces(double dt_history, bool refresh, bool closing_k
     update_broadphase();
     stage_times.broadphase += seconds_since(t);
     t = Clock::now();
-    const ThenPass then = !closing_kick ? ThenPass::kNone
-                          : then_drift  ? ThenPass::kCloseAndDrift
-                                        : ThenPass::kClose;
-    const int ranges = evaluate_contacts(dt_history, kMaxChunks, then);
-    if (ranges > 0) {
+    const TeamPass team = evaluate_contacts(dt_history, kMaxChunks, pass);
+    if (team.ranges > 0) {
       // The pass's time (on the first thread) counts as integration.
-      const double both = seconds_since(t);
-      stage_times.contacts += std::max(0.0, both - then_seconds);
-      stage_times.integrate += then_seconds;
-      if (then_drift) collect_escapes(ranges);
+      stage_times.contacts += std::max(0.0, seconds_since(t) - team.seconds);
+      stage_times.integrate += team.seconds;
+      if (pass == ParticlePass::kCloseAndOpen) collect_escapes(team.ranges);
       forces_valid = true;
       return;
     }
     stage_times.contacts += seconds_since(t);
   }
   const auto t = Clock::now();
-  // then_drift only with the closing kick (the next step opens after it).
-  particle_pass(true, closing_kick, then_drift && closing_kick);
+  particle_pass(pass);
   stage_times.integrate += seconds_since(t);
   forces_valid = true;
 }
@@ -901,10 +890,10 @@ void World::step(int count) {
   // Forces of the current state are needed for the first kick (after
   // creation, particle changes or a velocity impulse). Springs do not advance:
   // no time has passed. Gravity is refreshed (its cache may be stale).
-  if (!w.forces_valid) w.compute_forces(0.0, true, false, false);
+  if (!w.forces_valid) w.compute_forces(0.0, true, ParticlePass::kForces);
 
   auto t = Clock::now();
-  w.kick_drift();
+  w.particle_pass(ParticlePass::kOpen);
   w.stage_times.integrate += seconds_since(t);
   try {
     for (int k = 0; k < count; ++k) {
@@ -912,7 +901,8 @@ void World::step(int count) {
       // the count, the pass that closes a step also opens the next one (its
       // half-kick and drift), which no caller observes in between.
       const bool refresh = (w.step_count + 1) % w.def.effects.gravity_every == 0;
-      w.compute_forces(dt, refresh, true, k + 1 < count);
+      w.compute_forces(dt, refresh,
+                       k + 1 < count ? ParticlePass::kCloseAndOpen : ParticlePass::kClose);
       ++w.step_count;
       w.time += dt;
       ++w.counters.steps;

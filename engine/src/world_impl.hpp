@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <utility>
 #include <vector>
@@ -38,6 +39,14 @@ struct UninitAllocator : std::allocator<T> {
   }
 };
 using ContactList = std::vector<Contact, UninitAllocator<Contact>>;
+
+// What one pass over the particles does (World::Impl::particle_pass).
+enum class ParticlePass {
+  kOpen,          // a step's first half: the half-kick with the last totals, the drift
+  kForces,        // the force totals only (no time passes)
+  kClose,         // the totals and the closing half-kick
+  kCloseAndOpen,  // kClose, then the next step's kOpen in the same pass (inside step(n))
+};
 
 struct World::Impl {
   WorldDef def;
@@ -78,9 +87,8 @@ struct World::Impl {
   int split_chunks = 0;  // 0: no split computed
   std::uint64_t split_version = 0;
   std::int32_t split[kMaxChunks + 1] = {};
-  bool split_gathers = false;               // some particle is gathered
   std::vector<std::uint8_t> gathered;       // (capacity) 1: total from pair_forces
-  std::vector<std::int32_t> gathered_ids;   // the gathered particles, ascending
+  std::vector<std::int32_t> gathered_ids;   // the gathered particles, ascending (may be none)
   std::vector<std::uint8_t> pair_gathered;  // (pairs) KernelOutput::pair_gathered
   // Force of each candidate pair of a gathered particle on its members.
   std::vector<PairForce> pair_forces;
@@ -93,11 +101,11 @@ struct World::Impl {
   std::uint64_t pair_hist_version = ~std::uint64_t{0};
   std::vector<KernelBody> bodies;
   bool bodies_current = false;
-  // Particles that left their broadphase boxes in kick_drift(), per thread
-  // (threads x capacity), and all of them in ascending order.
+  // Particles that escaped the broadphase's near list in the last drift, per
+  // thread (threads x capacity), and all of them in ascending order.
   std::vector<std::vector<std::int32_t>> escaped_by_thread;
   std::vector<std::int32_t> escaped;
-  bool escapes_known = false;  // kick_drift() found them since the last update
+  bool escapes_known = false;  // a drift found them since the last update
 
   Broadphase broadphase;
   ContactParams contact_params;          // derived from material, rebuilt on change
@@ -109,30 +117,29 @@ struct World::Impl {
   bool forces_valid = false;  // forces of the current state computed
 
   // The stages of step(), in order (world.cpp).
-  void kick_drift();  // particle_pass(false, false, true): the step's opening half
-  // then_drift: the pass that closes the step also opens the next one
-  // (particle_pass).
-  void compute_forces(double dt_history, bool refresh_gravity, bool closing_kick, bool then_drift);
+  // A step is particle_pass(kOpen), then compute_forces(..., kClose), or
+  // (within step(n)) compute_forces(..., kCloseAndOpen) for all but the
+  // last; `pass` is kForces, kClose or kCloseAndOpen.
+  void compute_forces(double dt_history, bool refresh_gravity, ParticlePass pass);
   void update_broadphase();
   // Over at most max_chunks chunks (in [1, kMaxChunks]), one per thread.
-  // With `then` (not kNone), the contact pass's team goes on to that
-  // particle pass (forces and the closing kick, and the drift for
-  // kCloseAndDrift) unless the contacts are about to be reported as an
-  // error: returns its ranges (collect_escapes() is the caller's), 0 if it
-  // did not run.
-  enum class ThenPass { kNone, kClose, kCloseAndDrift };
-  int evaluate_contacts(double dt_history, int max_chunks, ThenPass then = ThenPass::kNone);
-  double then_seconds = 0;  // the `then` pass's time on the first thread (StageTimes)
+  // With `then`, the contact pass's team goes on to that particle pass
+  // unless the contacts are about to be reported as an error; the result
+  // says whether it ran (collect_escapes() is then the caller's).
+  struct TeamPass {
+    int ranges = 0;      // 0: the particle pass did not run
+    double seconds = 0;  // its time on the first thread (StageTimes)
+  };
+  TeamPass evaluate_contacts(double dt_history, int max_chunks,
+                             std::optional<ParticlePass> then = std::nullopt);
   // split, gathered, pair_gathered for this pair list (prev: the last contacts)
   void update_split(int chunks, std::span<const Contact> prev);
   void refresh_gravity(GravitySideWork side);
-  // The per-particle stages (world.cpp): force totals (`forces`), the
-  // closing half-kick, the next half-kick with the drift (`drift`).
-  void particle_pass(bool forces, bool closing_kick, bool drift);
+  // The per-particle stages (world.cpp), on every thread.
+  void particle_pass(ParticlePass pass);
   // particle_pass() over the particles [b, e) on thread t (of a team whose
   // ranges ascend with t; collect_escapes() after the team).
-  void particle_range(bool forces, bool closing_kick, bool drift, std::size_t b, std::size_t e,
-                      int t);
+  void particle_range(ParticlePass pass, std::size_t b, std::size_t e, int t);
   // The contact totals of the gathered particles in [b, e), from their
   // pair forces (after a multi-chunk contact pass).
   void sum_gathered_totals(std::size_t b, std::size_t e);
