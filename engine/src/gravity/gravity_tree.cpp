@@ -176,6 +176,8 @@ constexpr std::size_t kChunk = 16;
 // accurate (2.9e-5, 4.1e-4).
 constexpr std::uint32_t kGroup = 16;
 static_assert(kGroup % kChunk == 0, "a group is whole chunks");
+// Cells whose far-field sum is kept in float (see accumulate_cells).
+constexpr std::size_t kCellBlock = 32;
 
 // Per-thread interaction lists of one group.
 struct Scratch {
@@ -183,12 +185,14 @@ struct Scratch {
   std::vector<std::uint32_t> ranges;  // opened leaves: [begin, end) pairs, merged
   std::vector<float> nx, ny, nm, nr;  // their particles, single precision (see accumulate_near)
   std::vector<float> czx, czy;        // accepted cells' centres from the group origin, scaled
+  std::vector<float> bux, buy, bri;   // one block's u and 1/r (see accumulate_cells)
   std::int64_t cell_terms = 0, pair_terms = 0;  // interactions evaluated
   void resize(std::size_t particles, std::size_t nodes) {
     cells.resize(nodes);
     ranges.resize(2 * particles);
     for (auto* v : {&nx, &ny, &nm, &nr}) v->resize(particles);
     for (auto* v : {&czx, &czy}) v->resize(nodes);
+    for (auto* v : {&bux, &buy, &bri}) v->resize(kCellBlock * kChunk);
   }
 };
 
@@ -225,11 +229,10 @@ inline float fmadd(float a, float b, float c) {
 }
 
 template <int Order>
-inline void cell_term(const float* f, float zx, float zy, float ri, float& ax, float& ay) {
+inline void cell_term(const float* f, float ux, float uy, float ri, float& ax, float& ay) {
   // The record holds 3/2 A22, 15/8 A31, 15/8 A33 and 35/16 A44
   // (kTermScale): the brackets below are the formulas above with those
   // factors taken out (4.375 = 7/3 x 15/8, 4.921875 = 9/4 x 35/16).
-  const float ux = zx * ri, uy = zy * ri;
   const float u2x = fmadd(ux, ux, -uy * uy), u2y = (ux + ux) * uy;
   const float r20 = f[4], i20 = f[5];
   // Degree 2: A22 = mu_20 (x 3/2), T.
@@ -272,24 +275,49 @@ inline void cell_term(const float* f, float zx, float zy, float ri, float& ax, f
 // the group origin, scaled), cells given by their records and scaled
 // offsets (czx, czy) from the same origin, added in list order, one sum per
 // target: float within blocks of kCellBlock cells, double across blocks.
-constexpr std::size_t kCellBlock = 32;
+//
+// Each block runs in two loops. The first finds the unit vectors u and the
+// inverse distances of the block's cell-target pairs into the scratch (in
+// L1); the second evaluates the terms from them. In one loop, every term
+// was a chain of ~90 cycles (subtraction, square root, division, the powers
+// of u, the brackets) too long for the out-of-order window to overlap the
+// next cell's: the loop ran at half the rate of its multiplies. The
+// operations are the same, so are the results.
 template <int Order>
-void accumulate_cells(const float* tx, const float* ty, const float* rec, const Scratch& s,
-                      std::size_t n, double (&ax)[kChunk], double (&ay)[kChunk]) {
+void accumulate_cells(const float* tx, const float* ty, const float* rec, Scratch& s, std::size_t n,
+                      double (&ax)[kChunk], double (&ay)[kChunk]) {
   double dx_sum[kChunk], dy_sum[kChunk];
   for (std::size_t k = 0; k < kChunk; ++k) dx_sum[k] = dy_sum[k] = 0;
   const std::uint32_t* cells = s.cells.data();
+  float* __restrict bux = s.bux.data();
+  float* __restrict buy = s.buy.data();
+  float* __restrict bri = s.bri.data();
   for (std::size_t c0 = 0; c0 < n; c0 += kCellBlock) {
     const std::size_t c1 = std::min(n, c0 + kCellBlock);
+    for (std::size_t c = c0; c < c1; ++c) {
+      const float cx = s.czx[c], cy = s.czy[c];
+      float* __restrict ux = bux + (c - c0) * kChunk;
+      float* __restrict uy = buy + (c - c0) * kChunk;
+      float* __restrict ri = bri + (c - c0) * kChunk;
+#pragma omp simd
+      for (std::size_t k = 0; k < kChunk; ++k) {
+        const float zx = tx[k] - cx, zy = ty[k] - cy;
+        const float i = 1.0f / std::sqrt(zx * zx + zy * zy);
+        ux[k] = zx * i;
+        uy[k] = zy * i;
+        ri[k] = i;
+      }
+    }
     float sx[kChunk], sy[kChunk];
     for (std::size_t k = 0; k < kChunk; ++k) sx[k] = sy[k] = 0;
     for (std::size_t c = c0; c < c1; ++c) {
       const float* f = rec + kRecord * cells[c];
-      const float cx = s.czx[c], cy = s.czy[c];
+      const float* __restrict ux = bux + (c - c0) * kChunk;
+      const float* __restrict uy = buy + (c - c0) * kChunk;
+      const float* __restrict ri = bri + (c - c0) * kChunk;
 #pragma omp simd
       for (std::size_t k = 0; k < kChunk; ++k) {
-        const float zx = tx[k] - cx, zy = ty[k] - cy;
-        cell_term<Order>(f, zx, zy, 1.0f / std::sqrt(zx * zx + zy * zy), sx[k], sy[k]);
+        cell_term<Order>(f, ux[k], uy[k], ri[k], sx[k], sy[k]);
       }
     }
     for (std::size_t k = 0; k < kChunk; ++k) {
