@@ -31,7 +31,12 @@
 // 44% -> 29%, multipole terms and list preparation 37% -> 50%, walks 6% ->
 // 9%, build 5% -> 8%, sort 2% -> 4%. Since then whole groups per chunk,
 // the sort from the previous order, fmadd() and the folded constants
-// (kTermScale) brought a call to 1.19 ms (bench/results/performance-*.md).
+// (kTermScale) brought a call to 1.19 ms, and the far field's two loops
+// per block of cells (accumulate_cells) took 7.5% off that
+// (bench/results/performance-*.md). Now: multipole terms 28%, their u and
+// 1/r 5.5%, the near sources' copy 4.4%, exact pairs 31% (bound by the
+// divider: a square root and a division per pair and direction), walks
+// 12%, build 5%, sort 3.5%.
 // All buffers are sized by reserve() or the first call with a larger N (or
 // more threads); later calls do not allocate.
 #include <omp.h>
