@@ -34,9 +34,10 @@
 // (kTermScale) brought a call to 1.19 ms, and the far field's two loops
 // per block of cells (accumulate_cells) took 7.5% off that
 // (bench/results/performance-*.md). Now: multipole terms 28%, their u and
-// 1/r 5.5%, the near sources' copy 4.4%, exact pairs 31% (bound by the
-// divider: a square root and a division per pair and direction), walks
-// 12%, build 5%, sort 3.5%.
+// 1/r 5.5%, the near sources' copy 4.4%, exact pairs 31% (a square root
+// and a division per pair and direction: the divider's rate, and a
+// vrsqrtps estimate plus a Newton step was no faster), walks 12%, build 5%,
+// sort 3.5%.
 // All buffers are sized by reserve() or the first call with a larger N (or
 // more threads); later calls do not allocate.
 #include <omp.h>
