@@ -139,12 +139,15 @@ void add_run_command(CLI::App& app) {
         job.u_threshold = r.u_threshold;
         job.stress0_weak = r.stress0_range[1];
         job.stress0_strong = r.stress0_range[0];
-        Progress rp("render " + r.name, 0);
+        Progress rp("render " + r.name, 0, ProgressUnit::kFrames);
         const RenderOutputs o = render_record(res.record_path, job, dir, [&](int k, int total) {
-          rp.update(k, 0, std::to_string(k) + "/" + std::to_string(total) + " frames");
+          rp.set_total(total);
+          rp.update(k, 0);
         });
-        std::fprintf(stderr, "render %s: %d frames in %.1f s\n", r.name.c_str(), o.frames,
-                     o.seconds);
+        char summary[160];
+        std::snprintf(summary, sizeof summary, "render %s: %d frames in %.1f s", r.name.c_str(),
+                      o.frames, o.seconds);
+        rp.finish(summary);
         if (!o.pngs.empty()) {
           std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
         }

@@ -6,14 +6,16 @@
 
 namespace rubble::cli {
 
-Progress::Progress(std::string label, std::int64_t total_steps)
+Progress::Progress(std::string label, std::int64_t total, ProgressUnit unit)
     : label_(std::move(label)),
-      total_(total_steps),
+      total_(total),
+      unit_(unit),
       start_(std::chrono::steady_clock::now()),
       last_(start_ - std::chrono::hours(1)),
       tty_(isatty(fileno(stderr)) != 0) {}
 
 void Progress::update(std::int64_t step, double sim_time_s, const std::string& extra) {
+  const bool frames = unit_ == ProgressUnit::kFrames;
   const auto now = std::chrono::steady_clock::now();
   // A terminal gets ~10 redraws a second; a log gets a line every 10 s.
   const auto interval = tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000);
@@ -29,14 +31,28 @@ void Progress::update(std::int64_t step, double sim_time_s, const std::string& e
   const double elapsed = std::chrono::duration<double>(now - base_).count();
   const double rate =
       step > base_step_ && elapsed > 0 ? static_cast<double>(step - base_step_) / elapsed : 0.0;
-  char speed[32] = "? steps/s", eta[32] = "?";
-  if (rate > 0) std::snprintf(speed, sizeof speed, "%.0f steps/s", rate);
+  char speed[32], eta[32] = "?";
+  if (rate > 0) {
+    // Frames come a few a second, steps thousands.
+    std::snprintf(speed, sizeof speed, frames ? "%.1f frames/s" : "%.0f steps/s", rate);
+  } else {
+    std::snprintf(speed, sizeof speed, "? %s/s", frames ? "frames" : "steps");
+  }
   if (total_ > 0 && rate > 0) {
     const double left = static_cast<double>(total_ - step) / rate;
     std::snprintf(eta, sizeof eta, "%.0f s", left);
   }
   char line[256];
-  if (total_ > 0) {
+  if (frames) {
+    if (total_ > 0) {
+      std::snprintf(line, sizeof line, "%s: frame %lld/%lld (%4.1f%%)  %s  ETA %s", label_.c_str(),
+                    static_cast<long long>(step), static_cast<long long>(total_),
+                    100.0 * static_cast<double>(step) / static_cast<double>(total_), speed, eta);
+    } else {
+      std::snprintf(line, sizeof line, "%s: frame %lld  %s", label_.c_str(),
+                    static_cast<long long>(step), speed);
+    }
+  } else if (total_ > 0) {
     std::snprintf(line, sizeof line, "%s: step %lld/%lld (%4.1f%%)  t = %.4g s  %s  ETA %s",
                   label_.c_str(), static_cast<long long>(step), static_cast<long long>(total_),
                   100.0 * static_cast<double>(step) / static_cast<double>(total_), sim_time_s,
@@ -45,7 +61,8 @@ void Progress::update(std::int64_t step, double sim_time_s, const std::string& e
     std::snprintf(line, sizeof line, "%s: step %lld  t = %.4g s  %s", label_.c_str(),
                   static_cast<long long>(step), sim_time_s, speed);
   }
-  std::fprintf(stderr, tty_ ? "\r%s %s\033[K" : "%s %s\n", line, extra.c_str());
+  const std::string tail = extra.empty() ? "" : " " + extra;
+  std::fprintf(stderr, tty_ ? "\r%s%s\033[K" : "%s%s\n", line, tail.c_str());
   std::fflush(stderr);
 }
 
@@ -55,6 +72,10 @@ void Progress::finish(std::int64_t step, double sim_time_s) {
   std::fprintf(stderr, "%s%s: done, %lld steps, t = %.4g s simulated, %.1f s wall\n",
                tty_ ? "\r\033[K" : "", label_.c_str(), static_cast<long long>(step), sim_time_s,
                elapsed);
+}
+
+void Progress::finish(const std::string& summary) {
+  std::fprintf(stderr, "%s%s\n", tty_ ? "\r\033[K" : "", summary.c_str());
 }
 
 }  // namespace rubble::cli

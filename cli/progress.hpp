@@ -1,5 +1,6 @@
-// progress.hpp — a one-line terminal progress display: step, simulated time,
-// rate and ETA. Redraws in place on a terminal, prints sparse lines otherwise.
+// progress.hpp — a one-line terminal progress display: step and simulated
+// time (or frame), rate and ETA. Redraws in place on a terminal, prints
+// sparse lines otherwise.
 #pragma once
 
 #include <chrono>
@@ -8,18 +9,29 @@
 
 namespace rubble::cli {
 
+// What the display counts: simulation steps (shown with the simulated time)
+// or rendered frames.
+enum class ProgressUnit { kSteps, kFrames };
+
 class Progress {
  public:
-  // label: what is running ("run", "form"); total_steps <= 0: unknown total.
-  Progress(std::string label, std::int64_t total_steps);
+  // label: what is running ("run", "form"); total <= 0: unknown total.
+  Progress(std::string label, std::int64_t total, ProgressUnit unit = ProgressUnit::kSteps);
+  // The total, once known (a renderer learns it from the record).
+  void set_total(std::int64_t total) { total_ = total; }
   // Call as often as you like; it redraws at most ~10 times a second.
-  void update(std::int64_t step, double sim_time_s, const std::string& extra = {});
-  // Final line with the wall time.
+  // sim_time_s is ignored for frames.
+  void update(std::int64_t count, double sim_time_s, const std::string& extra = {});
+  // Final line with the wall time (steps).
   void finish(std::int64_t step, double sim_time_s);
+  // Final line of the caller's, e.g. "render: 108 frames in 7.3 s" (on a
+  // terminal it replaces the display's line instead of running on after it).
+  void finish(const std::string& summary);
 
  private:
   std::string label_;
   std::int64_t total_;
+  ProgressUnit unit_;
   std::chrono::steady_clock::time_point start_, last_;
   // The first update's step and time: the rate counts from there (a caller
   // may create the display at its first report, or resume a run midway).

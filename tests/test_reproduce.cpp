@@ -52,6 +52,25 @@ TEST(Progress, FirstReportClaimsNoRate) {
   EXPECT_NE(line.find("ETA ?"), std::string::npos) << line;
 }
 
+TEST(Progress, FramesAreCountedAsFramesWithAnEta) {
+  // A renderer's display showed "step 12  t = 0 s  7 steps/s 12/108" and no
+  // ETA: frames are not steps and have no simulated time. Its last line
+  // ("render: 108 frames in ...") ran on after the display's on a terminal.
+  testing::internal::CaptureStderr();
+  {
+    rubble::cli::Progress p("render speed", 0, rubble::cli::ProgressUnit::kFrames);
+    p.set_total(108);
+    p.update(1, 0);
+    p.finish("render speed: 108 frames in 7.3 s");
+  }
+  const std::string out = testing::internal::GetCapturedStderr();
+  EXPECT_NE(out.find("render speed: frame 1/108 ( 0.9%)  ? frames/s  ETA ?"), std::string::npos)
+      << out;
+  EXPECT_EQ(out.find("t = "), std::string::npos) << out;
+  EXPECT_EQ(out.find("steps"), std::string::npos) << out;
+  EXPECT_NE(out.find("\nrender speed: 108 frames in 7.3 s\n"), std::string::npos) << out;
+}
+
 TEST(Reproduce, AdaptScenarioTextReplacesAggregateDropsRendersScalesDuration) {
   const std::string t = adapt_scenario_text(kScenario, "/abs/agg.h5", 0.5, 10);
   EXPECT_NE(t.find("aggregate = \"/abs/agg.h5\""), std::string::npos);
