@@ -180,6 +180,8 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
     // A case whose target does not exist on this aggregate (e.g. no boulder)
     // is reported, not fatal: the other figures still come out.
     res.skipped = std::string("run failed: ") + e.what();
+    // End the display's line (on a terminal the next lines would run on).
+    if (progress) progress->finish("run " + spec.key + ": failed");
     return res;
   }
   if (progress) progress->finish(rr.steps, static_cast<double>(rr.steps) * rr.plan.dt);
