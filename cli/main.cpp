@@ -6,6 +6,7 @@
 #include <exception>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "rubble/error.hpp"
 
 namespace {
@@ -55,9 +56,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const rubble::Error& e) {
+    // After a progress line that stays on screen: the step it stopped at.
+    if (rubble::cli::Progress::line_open()) std::fputc('\n', stderr);
     std::fprintf(stderr, "rubble: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
+    if (rubble::cli::Progress::line_open()) std::fputc('\n', stderr);
     std::fprintf(stderr, "rubble: internal error: %s\n", e.what());
     return 2;
   }

@@ -63,18 +63,21 @@ void Progress::update(std::int64_t step, double sim_time_s, const std::string& e
   }
   const std::string tail = extra.empty() ? "" : " " + extra;
   std::fprintf(stderr, tty_ ? "\r%s%s\033[K" : "%s%s\n", line, tail.c_str());
+  line_open_ = tty_;
   std::fflush(stderr);
 }
 
 void Progress::finish(std::int64_t step, double sim_time_s) {
   const double elapsed =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  line_open_ = false;
   std::fprintf(stderr, "%s%s: done, %lld steps, t = %.4g s simulated, %.1f s wall\n",
                tty_ ? "\r\033[K" : "", label_.c_str(), static_cast<long long>(step), sim_time_s,
                elapsed);
 }
 
 void Progress::finish(const std::string& summary) {
+  line_open_ = false;
   std::fprintf(stderr, "%s%s\n", tty_ ? "\r\033[K" : "", summary.c_str());
 }
 

@@ -27,6 +27,9 @@ class Progress {
   // Final line of the caller's, e.g. "render: 108 frames in 7.3 s" (on a
   // terminal it replaces the display's line instead of running on after it).
   void finish(const std::string& summary);
+  // Whether a display's line is open on the terminal (drawn, not finished):
+  // an error message must then start on a new line.
+  static bool line_open() { return line_open_; }
 
  private:
   std::string label_;
@@ -38,6 +41,7 @@ class Progress {
   std::int64_t base_step_ = -1;
   std::chrono::steady_clock::time_point base_;
   bool tty_;
+  static inline bool line_open_ = false;
 };
 
 }  // namespace rubble::cli
