@@ -43,7 +43,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -59,13 +58,6 @@
 namespace rubble {
 
 namespace {
-
-// One turn of a spin-wait loop (a hint to the core, on x86-64).
-inline void spin_pause() {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#endif
-}
 
 constexpr int kKeyBits = morton::kBits;  // per axis: 42-bit Morton keys
 constexpr int kRadixBits = 11;           // 4 passes cover the 42 key bits
@@ -978,26 +970,23 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
   t.particles = static_cast<std::uint32_t>(n);
   for (auto& s : t.scratch) s.cell_terms = s.pair_terms = 0;
   const double g = in.gravitational_constant;
-  // One parallel region for all stages, and no barrier inside it: on a
+  // One parallel region for all stages, with one barrier inside: on a
   // loaded machine each synchronisation point can wait for a descheduled
-  // thread for a whole time slice. Thread 0 sorts, builds and copies the
-  // tree and goes on to the groups at once; the others run the side work
-  // (thread 1) and wait only for the tree, so that whichever of the two
-  // jobs ends first starts on the groups (their loop balances the rest).
-  std::atomic<bool> tree_ready{false};
+  // thread for a whole time slice.
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
+    // Sort, build and copy on thread 0 (the others run the side work, then
+    // pick up the build's tasks at the barrier), then the groups.
     const int nt = omp_get_num_threads();
     if (omp_get_thread_num() == 0) {
       t.sort(in, n);
       t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
       t.compact();
-      tree_ready.store(true, std::memory_order_release);
       if (side.fn != nullptr && nt == 1) side.fn(side.context);
-    } else {
-      if (omp_get_thread_num() == 1 && side.fn != nullptr) side.fn(side.context);
-      while (!tree_ready.load(std::memory_order_acquire)) spin_pause();
+    } else if (omp_get_thread_num() == 1 && side.fn != nullptr) {
+      side.fn(side.context);
     }
+#pragma omp barrier
     switch (t.expansion_order) {
       case 2:
         t.evaluate<2>(g, ax, ay);
