@@ -234,8 +234,12 @@ inline float fmadd(float a, float b, float c) {
 #endif
 }
 
+// Always inlined: it is the body of accumulate_cells' SIMD loop, and a call
+// there leaves the loop scalar (2.4x slower). GCC stopped inlining it in one
+// variant of evaluate() tried (hot_loops_vectorise caught it).
 template <int Order>
-inline void cell_term(const float* f, float ux, float uy, float ri, float& ax, float& ay) {
+[[gnu::always_inline]] inline void cell_term(const float* f, float ux, float uy, float ri,
+                                             float& ax, float& ay) {
   // The record holds 3/2 A22, 15/8 A31, 15/8 A33 and 35/16 A44
   // (kTermScale): the brackets below are the formulas above with those
   // factors taken out (4.375 = 7/3 x 15/8, 4.921875 = 9/4 x 35/16).
