@@ -14,13 +14,13 @@ Progress::Progress(std::string label, std::int64_t total, ProgressUnit unit)
       last_(start_ - std::chrono::hours(1)),
       tty_(isatty(fileno(stderr)) != 0) {}
 
-void Progress::update(std::int64_t step, double sim_time_s, const std::string& extra) {
+void Progress::update(std::int64_t count, double sim_time_s, const std::string& extra) {
   const bool frames = unit_ == ProgressUnit::kFrames;
   const auto now = std::chrono::steady_clock::now();
   // A terminal gets ~10 redraws a second; a log gets a line every 10 s.
   const auto interval = tty_ ? std::chrono::milliseconds(100) : std::chrono::milliseconds(10000);
   if (base_step_ < 0) {
-    base_step_ = step;
+    base_step_ = count;
     base_ = now;
   }
   if (now - last_ < interval) return;
@@ -30,7 +30,7 @@ void Progress::update(std::int64_t step, double sim_time_s, const std::string& e
   // would claim millions of steps a second for a display created lazily).
   const double elapsed = std::chrono::duration<double>(now - base_).count();
   const double rate =
-      step > base_step_ && elapsed > 0 ? static_cast<double>(step - base_step_) / elapsed : 0.0;
+      count > base_step_ && elapsed > 0 ? static_cast<double>(count - base_step_) / elapsed : 0.0;
   char speed[32], eta[32] = "?";
   if (rate > 0) {
     // Frames come a few a second, steps thousands.
@@ -39,27 +39,27 @@ void Progress::update(std::int64_t step, double sim_time_s, const std::string& e
     std::snprintf(speed, sizeof speed, "? %s/s", frames ? "frames" : "steps");
   }
   if (total_ > 0 && rate > 0) {
-    const double left = static_cast<double>(total_ - step) / rate;
+    const double left = static_cast<double>(total_ - count) / rate;
     std::snprintf(eta, sizeof eta, "%.0f s", left);
   }
   char line[256];
   if (frames) {
     if (total_ > 0) {
       std::snprintf(line, sizeof line, "%s: frame %lld/%lld (%4.1f%%)  %s  ETA %s", label_.c_str(),
-                    static_cast<long long>(step), static_cast<long long>(total_),
-                    100.0 * static_cast<double>(step) / static_cast<double>(total_), speed, eta);
+                    static_cast<long long>(count), static_cast<long long>(total_),
+                    100.0 * static_cast<double>(count) / static_cast<double>(total_), speed, eta);
     } else {
       std::snprintf(line, sizeof line, "%s: frame %lld  %s", label_.c_str(),
-                    static_cast<long long>(step), speed);
+                    static_cast<long long>(count), speed);
     }
   } else if (total_ > 0) {
     std::snprintf(line, sizeof line, "%s: step %lld/%lld (%4.1f%%)  t = %.4g s  %s  ETA %s",
-                  label_.c_str(), static_cast<long long>(step), static_cast<long long>(total_),
-                  100.0 * static_cast<double>(step) / static_cast<double>(total_), sim_time_s,
+                  label_.c_str(), static_cast<long long>(count), static_cast<long long>(total_),
+                  100.0 * static_cast<double>(count) / static_cast<double>(total_), sim_time_s,
                   speed, eta);
   } else {
     std::snprintf(line, sizeof line, "%s: step %lld  t = %.4g s  %s", label_.c_str(),
-                  static_cast<long long>(step), sim_time_s, speed);
+                  static_cast<long long>(count), sim_time_s, speed);
   }
   const std::string tail = extra.empty() ? "" : " " + extra;
   std::fprintf(stderr, tty_ ? "\r%s%s\033[K" : "%s%s\n", line, tail.c_str());
