@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "progress.hpp"
 #include "record_render.hpp"
 #include "rubble/error.hpp"
 #include "rubble/render/layers.hpp"
@@ -80,15 +79,8 @@ void add_render_command(CLI::App& app) {
     if (!std::filesystem::exists(opt->record)) throw Error(opt->record + ": no such file");
     const std::string dir =
         opt->out.empty() ? std::filesystem::path(opt->record).parent_path().string() : opt->out;
-    Progress progress("render", 0, ProgressUnit::kFrames);
     const RenderOutputs o =
-        render_record(opt->record, job, dir.empty() ? "." : dir, [&](int k, int total) {
-          progress.set_total(total);
-          progress.update(k, 0);
-        });
-    char summary[96];
-    std::snprintf(summary, sizeof summary, "render: %d frames in %.1f s", o.frames, o.seconds);
-    progress.finish(summary);
+        render_record_with_progress("render", opt->record, job, dir.empty() ? "." : dir);
     if (!o.pngs.empty())
       std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
     if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());

@@ -139,15 +139,8 @@ void add_run_command(CLI::App& app) {
         job.u_threshold = r.u_threshold;
         job.stress0_weak = r.stress0_range[1];
         job.stress0_strong = r.stress0_range[0];
-        Progress rp("render " + r.name, 0, ProgressUnit::kFrames);
-        const RenderOutputs o = render_record(res.record_path, job, dir, [&](int k, int total) {
-          rp.set_total(total);
-          rp.update(k, 0);
-        });
-        char summary[160];
-        std::snprintf(summary, sizeof summary, "render %s: %d frames in %.1f s", r.name.c_str(),
-                      o.frames, o.seconds);
-        rp.finish(summary);
+        const RenderOutputs o =
+            render_record_with_progress("render " + r.name, res.record_path, job, dir);
         if (!o.pngs.empty()) {
           std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
         }

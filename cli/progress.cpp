@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <string>
 
 namespace rubble::cli {
 
@@ -42,27 +43,22 @@ void Progress::update(std::int64_t count, double sim_time_s, const std::string& 
     const double left = static_cast<double>(total_ - count) / rate;
     std::snprintf(eta, sizeof eta, "%.0f s", left);
   }
-  char line[256];
-  if (frames) {
-    if (total_ > 0) {
-      std::snprintf(line, sizeof line, "%s: frame %lld/%lld (%4.1f%%)  %s  ETA %s", label_.c_str(),
-                    static_cast<long long>(count), static_cast<long long>(total_),
-                    100.0 * static_cast<double>(count) / static_cast<double>(total_), speed, eta);
-    } else {
-      std::snprintf(line, sizeof line, "%s: frame %lld  %s", label_.c_str(),
-                    static_cast<long long>(count), speed);
-    }
-  } else if (total_ > 0) {
-    std::snprintf(line, sizeof line, "%s: step %lld/%lld (%4.1f%%)  t = %.4g s  %s  ETA %s",
-                  label_.c_str(), static_cast<long long>(count), static_cast<long long>(total_),
-                  100.0 * static_cast<double>(count) / static_cast<double>(total_), sim_time_s,
-                  speed, eta);
-  } else {
-    std::snprintf(line, sizeof line, "%s: step %lld  t = %.4g s  %s", label_.c_str(),
-                  static_cast<long long>(count), sim_time_s, speed);
+  // "LABEL: step K/TOTAL (P%)  t = T s  RATE  ETA E [extra]"; frames have no t.
+  char buf[64];
+  std::string line = label_ + (frames ? ": frame " : ": step ") + std::to_string(count);
+  if (total_ > 0) {
+    std::snprintf(buf, sizeof buf, "/%lld (%4.1f%%)", static_cast<long long>(total_),
+                  100.0 * static_cast<double>(count) / static_cast<double>(total_));
+    line += buf;
   }
-  const std::string tail = extra.empty() ? "" : " " + extra;
-  std::fprintf(stderr, tty_ ? "\r%s%s\033[K" : "%s%s\n", line, tail.c_str());
+  if (!frames) {
+    std::snprintf(buf, sizeof buf, "  t = %.4g s", sim_time_s);
+    line += buf;
+  }
+  line += std::string("  ") + speed;
+  if (total_ > 0) line += std::string("  ETA ") + eta;
+  if (!extra.empty()) line += " " + extra;
+  std::fprintf(stderr, tty_ ? "\r%s\033[K" : "%s\n", line.c_str());
   line_open_ = tty_;
   std::fflush(stderr);
 }

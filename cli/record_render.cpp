@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
+#include "progress.hpp"
 #include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
@@ -201,6 +203,20 @@ RenderOutputs render_record(const std::string& record_path, const RenderJob& job
   if (job.movie) video.close();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
+}
+
+RenderOutputs render_record_with_progress(const std::string& label, const std::string& record_path,
+                                          const RenderJob& job, const std::string& out_dir) {
+  Progress progress(label, 0, ProgressUnit::kFrames);
+  const RenderOutputs o = render_record(record_path, job, out_dir, [&](int k, int total) {
+    progress.set_total(total);
+    progress.update(k, 0);
+  });
+  char summary[192];
+  std::snprintf(summary, sizeof summary, "%s: %d frames in %.1f s", label.c_str(), o.frames,
+                o.seconds);
+  progress.finish(summary);
+  return o;
 }
 
 }  // namespace rubble::cli

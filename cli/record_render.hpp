@@ -41,4 +41,9 @@ RenderOutputs render_record(const std::string& record_path, const RenderJob& job
                             const std::string& out_dir,
                             const std::function<void(int, int)>& progress = {});
 
+// render_record with a frame-counting progress display labelled `label` on
+// stderr, ended by "LABEL: N frames in S s".
+RenderOutputs render_record_with_progress(const std::string& label, const std::string& record_path,
+                                          const RenderJob& job, const std::string& out_dir);
+
 }  // namespace rubble::cli
