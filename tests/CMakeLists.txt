@@ -16,8 +16,14 @@ function(rubble_test name)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
   endif()
+  # The short OpenMP spin that `rubble` itself sets (cli/main.cpp): with
+  # libgomp's default spin, two-thread tests run beside each other (ctest -j2
+  # on two cores) waste their time slices at barriers, 2.5x the wall time
+  # measured for World.StepCountEqualsRepeatedSingleSteps; results do not
+  # depend on it.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120
-    WORKING_DIRECTORY ${CMAKE_BINARY_DIR} PROPERTIES LABELS "${labels}")
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+    PROPERTIES LABELS "${labels}" ENVIRONMENT "GOMP_SPINCOUNT=10000")
 endfunction()
 rubble_test(test_world)
 # The reference scenarios' state hashes, pinned (1 and 2 threads, resumed runs).
