@@ -28,6 +28,7 @@ enum class Scene {
   kTreeGravity,    // the same with tree self-gravity every step
   kDirectGravity,  // 400 spheres, direct gravity every 3rd step, drag
   kUniform,        // 400 spheres under uniform gravity, no friction
+  kTreeSliced,     // tree gravity every 5th step, spread over the 5 (sliced)
 };
 
 World make_scene(Scene scene, int threads) {
@@ -52,6 +53,13 @@ World make_scene(Scene scene, int threads) {
       def.effects.gravity_every = 3;
       def.effects.viscous_damping = 0.05;
       def.gravitational_constant = 2e-4;
+      break;
+    case Scene::kTreeSliced:
+      def.dt = 2e-3;
+      def.effects.gravity = GravityMode::kSelf;
+      def.effects.gravity_every = 5;
+      def.effects.gravity_sliced = true;
+      def.gravitational_constant = 1e-3;
       break;
     case Scene::kUniform:
       n = 400;
@@ -84,6 +92,7 @@ constexpr std::uint64_t kTreeGravity100 = 0xa1c627b8857fb736ull;
 constexpr std::uint64_t kDirectGravity200 = 0xe7221e587803ed80ull;
 constexpr std::uint64_t kUniform200 = 0x42d87cebce451f4aull;
 constexpr std::uint64_t kImpact = 0x5b7564c8fe16507bull;
+constexpr std::uint64_t kTreeSliced100 = 0x6271f03d524aa6bdull;
 constexpr std::uint64_t kFormation = 0xa747274acacafdb6ull;
 
 TEST(Determinism, ContactsOnlyOneTwoAndThreeThreads) {
@@ -99,6 +108,17 @@ TEST(Determinism, TreeGravityOneAndTwoThreads) {
     World w = make_scene(Scene::kTreeGravity, threads);
     w.step(100);
     EXPECT_HASH(w, kTreeGravity100) << " (" << threads << " threads)";
+  }
+}
+
+TEST(Determinism, SlicedTreeGravityOneAndTwoThreads) {
+  // Single steps and runs that start and end inside a 5-step cycle.
+  for (int threads : {1, 2}) {
+    World w = make_scene(Scene::kTreeSliced, threads);
+    w.step(3);
+    for (int k = 0; k < 4; ++k) w.step();
+    w.step(93);
+    EXPECT_HASH(w, kTreeSliced100) << " (" << threads << " threads)";
   }
 }
 
