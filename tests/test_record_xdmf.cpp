@@ -91,6 +91,57 @@ TEST(RecordXdmf, ReferencesEveryFrameByHyperslab) {
   }
 }
 
+TEST(RecordXdmf, DrawsTheContactNetworkAsPolylines) {
+  const std::string dir = test::temp_dir("net");
+  const std::string rec_path = dir + "/record.h5";
+  World world = test::make_cluster(4);
+  std::vector<std::size_t> counts;
+  {
+    RecordWriter rec(rec_path, {}, world, {.contacts = true}, false);
+    for (int f = 0; f < 3; ++f) {
+      rec.append_frame(world);
+      counts.push_back(world.contacts().size());
+      world.step(3);
+    }
+    rec.close();
+  }
+  // Contacts exist from the first step on: frame 0 has none (a topology
+  // without data), the later frames have some.
+  ASSERT_EQ(counts[0], 0u);
+  ASSERT_GT(counts[1], 0u);
+  write_xdmf(rec_path, dir + "/record.xmf");
+  const std::string xml = test::read_bytes(dir + "/record.xmf");
+  EXPECT_GT(balanced_elements(xml), 0);
+  EXPECT_EQ(count(xml, "CollectionType=\"Temporal\""), 2u);  // particles, contacts
+  EXPECT_EQ(count(xml, "<Grid Name=\"contacts step "), 3u);
+  EXPECT_EQ(count(xml, "NumberOfElements=\"0\" NodesPerElement=\"2\"/>"), 1u);
+  for (std::size_t c : counts) {
+    EXPECT_GE(count(xml, "TopologyType=\"Polyline\" NumberOfElements=\"" + std::to_string(c) +
+                             "\" NodesPerElement=\"2\""),
+              1u);
+  }
+  for (const char* a : {"fn", "ft", "mr", "flags", "sliding", "rolling"}) {
+    std::string tag = "<Attribute Name=\"";
+    tag.append(a).append("\" AttributeType=\"Scalar\" Center=\"Cell\"");
+    EXPECT_EQ(count(xml, tag), 2u) << a;
+  }
+  EXPECT_EQ(count(xml, "record.contacts.h5:/pairs"), 2u);
+  EXPECT_TRUE(fs::exists(dir + "/record.contacts.h5"));
+  EXPECT_FALSE(fs::exists(dir + "/record.contacts.h5.partial"));
+}
+
+TEST(RecordXdmf, NoContactNetworkWithoutContacts) {
+  const std::string dir = test::temp_dir("nonet");
+  World world = test::make_cluster(3);
+  RecordWriter rec(dir + "/record.h5", {}, world, {}, false);
+  rec.append_frame(world);
+  rec.close();
+  write_xdmf(dir + "/record.h5", dir + "/record.xmf");
+  const std::string xml = test::read_bytes(dir + "/record.xmf");
+  EXPECT_EQ(count(xml, "Polyline"), 0u);
+  EXPECT_FALSE(fs::exists(dir + "/record.contacts.h5"));
+}
+
 TEST(RecordXdmf, NamesTheRecordRelativeToTheSidecar) {
   const std::string dir = test::temp_dir("rel");
   fs::create_directories(dir + "/run");

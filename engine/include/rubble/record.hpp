@@ -180,7 +180,11 @@ World load_checkpoint(const std::string& path, int threads);
 // Writes the XDMF sidecar for a record so ParaView opens its frames: a
 // temporal collection of Polyvertex grids whose geometry and attributes are
 // hyperslabs of the record's datasets (referenced relative to the .xmf's
-// folder). Replaces xmf_path atomically.
+// folder). A record with contacts also gets its contact network, a temporal
+// collection of Polyline grids (one segment per contact between the
+// partners' centres, cell arrays fn, ft, mr, flags, sliding, rolling) whose
+// columns are copied into <xmf stem>.contacts.h5 beside the .xmf. Replaces
+// both files atomically.
 void write_xdmf(const std::string& record_path, const std::string& xmf_path);
 
 }  // namespace rubble
