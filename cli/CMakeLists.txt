@@ -6,6 +6,7 @@ add_executable(rubble
   cmd_form.cpp
   cmd_render.cpp
   cmd_export.cpp
+  export_h5md.cpp
   cmd_bench.cpp
   bench_gravity.cpp
   bench_accuracy.cpp

@@ -1,15 +1,18 @@
-// cmd_export.cpp — `rubble export --format lammps-dump|xyz RECORD -o FILE`:
-// a record's frames in the text formats that particle viewers and analysis
-// tools read (OVITO opens both; LAMMPS reads the dump with read_dump/rerun).
+// cmd_export.cpp — `rubble export --format h5md|lammps-dump|xyz RECORD -o FILE`:
+// a record's frames in the formats that particle viewers and analysis tools
+// read (OVITO opens all three; LAMMPS reads the dump with read_dump/rerun;
+// H5MD is written by export_h5md.cpp).
 // The plane is z = 0; ids are 1-based in the dump (LAMMPS convention) and
 // rows follow the record's particle order in both formats.
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "export_h5md.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 
@@ -18,7 +21,7 @@ namespace rubble::cli {
 namespace {
 
 struct ExportOptions {
-  std::string record, out, format;
+  std::string record, out, format, author;
   int every = 1;
   bool force = false;
 };
@@ -92,17 +95,27 @@ void write_xyz(std::FILE* f, const RecordFrame& fr, const RecordStatic& st) {
 }
 
 void run_export(const ExportOptions& o) {
-  if (o.format != "lammps-dump" && o.format != "xyz") {
-    throw Error("--format " + o.format + ": expected lammps-dump or xyz");
+  if (o.format != "h5md" && o.format != "lammps-dump" && o.format != "xyz") {
+    throw Error("--format " + o.format + ": expected h5md, lammps-dump or xyz");
   }
   if (o.every < 1) throw Error("--every " + std::to_string(o.every) + ": must be >= 1");
   std::error_code ec;
-  if (!o.force && std::filesystem::exists(o.out, ec)) {
-    throw Error(o.out + ": exists (use --force to replace it)");
+  if (std::filesystem::exists(o.out, ec)) {
+    // Not even --force replaces the record being read.
+    if (std::filesystem::equivalent(o.out, o.record, ec)) {
+      throw Error(o.out + ": is the record being exported; choose another -o");
+    }
+    if (!o.force) throw Error(o.out + ": exists (use --force to replace it)");
   }
   const RecordReader rec(o.record);
   if (rec.frame_count() == 0) throw Error(o.record + ": the record has no frames");
   const RecordStatic& st = rec.statics();
+  if (o.format == "h5md") {
+    write_h5md(rec, o.out, o.every, o.author);
+    std::printf("%s: %d frames of %zu particles -> %s (h5md)\n", o.record.c_str(),
+                (rec.frame_count() + o.every - 1) / o.every, st.radius.size(), o.out.c_str());
+    return;
+  }
   TextOut out(o.out);
   int written = 0;
   for (int k = 0; k < rec.frame_count(); k += o.every) {
@@ -123,13 +136,19 @@ void run_export(const ExportOptions& o) {
 
 void add_export_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "export", "A record's frames as a LAMMPS dump or extended XYZ (OVITO, LAMMPS read_dump)");
+      "export",
+      "A record's frames as H5MD, a LAMMPS dump or extended XYZ (OVITO, LAMMPS read_dump)");
   auto opt = std::make_shared<ExportOptions>();
   cmd->add_option("record", opt->record, "Record (.h5) written by rubble run")->required();
-  cmd->add_option("--format", opt->format, "lammps-dump or xyz")->required();
+  cmd->add_option("--format", opt->format, "h5md, lammps-dump or xyz")->required();
   cmd->add_option("-o,--out", opt->out, "Output file")->required();
   cmd->add_option("--every", opt->every, "Every k-th frame")->capture_default_str();
   cmd->add_flag("--force", opt->force, "Replace an existing output file");
+  // H5MD requires an author; the login name unless given.
+  const char* user = std::getenv("USER");
+  opt->author = user && *user ? user : "unknown";
+  cmd->add_option("--author", opt->author, "h5md: the author's name (h5md/author)")
+      ->capture_default_str();
   cmd->callback([opt] { run_export(*opt); });
 }
 
