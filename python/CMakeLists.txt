@@ -44,3 +44,13 @@ if(RUBBLE_BUILD_TESTS)
   set_tests_properties(example_strike_py PROPERTIES LABELS unit ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg")
 endif()
+if(RUBBLE_BUILD_TESTS)
+  # The ParaView recipe of docs/paraview.md, headless (pvbatch under xvfb-run):
+  # opt-in, `ctest -C viewers -L viewers`; skipped without ParaView
+  # (scripts/deps --viewers installs it).
+  add_test(NAME paraview_recipe CONFIGURATIONS viewers
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/viewers/paraview_recipe.py
+      $<TARGET_FILE:rubble> ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/tests/paraview_recipe)
+  set_tests_properties(paraview_recipe PROPERTIES LABELS viewers SKIP_RETURN_CODE 77
+    TIMEOUT 1200 ENVIRONMENT "MPLBACKEND=Agg")
+endif()
