@@ -6,6 +6,8 @@
 add_library(rubble_gravity STATIC
   src/gravity/gravity_direct.cpp
   src/gravity/gravity_tree.cpp
+  src/gravity/gravity_tree_build.cpp
+  src/gravity/gravity_tree_walk.cpp
   src/gravity/units.cpp
   src/gravity/test_aggregate.cpp)
 target_include_directories(rubble_gravity PUBLIC

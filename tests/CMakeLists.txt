@@ -86,7 +86,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release"
    AND NOT RUBBLE_SANITIZE)
   add_test(NAME hot_loops_vectorise
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_hot_loops_vectorise.sh ${CMAKE_BINARY_DIR}
-      ${CMAKE_SOURCE_DIR} engine/src/contact_kernel.cpp engine/src/gravity/gravity_tree.cpp
+      ${CMAKE_SOURCE_DIR} engine/src/contact_kernel.cpp engine/src/gravity/gravity_tree_walk.cpp
       engine/src/gravity/gravity_direct.cpp)
   set_tests_properties(hot_loops_vectorise PROPERTIES LABELS unit)
 endif()
