@@ -44,6 +44,8 @@ target_link_libraries(rubble_core PUBLIC rubble_gravity PRIVATE rubble_options b
 # HDF5 records, checkpoints, XDMF sidecars.
 add_library(rubble_io STATIC
   src/io/h5.cpp
+  src/io/h5_attributes.cpp
+  src/io/h5_contacts.cpp
   src/io/h5_bounds.cpp
   src/io/format.cpp
   src/io/checkpoint.cpp
