@@ -16,6 +16,7 @@
 #include "rubble/runner.hpp"
 #include "rubble/scenario.hpp"
 #include "rubble/world.hpp"
+#include "test_messages.hpp"
 
 namespace rubble {
 namespace {
@@ -45,12 +46,6 @@ std::string parse_error(const std::string& text, const std::string& path = "/x/b
     return e.what();
   }
   return "";
-}
-
-// The message names what it must (file, line, table, key, reason).
-void expect_names(const std::string& msg, std::initializer_list<const char*> parts) {
-  ASSERT_FALSE(msg.empty()) << "accepted";
-  for (const char* p : parts) EXPECT_NE(msg.find(p), std::string::npos) << msg << "\nlacks: " << p;
 }
 
 TEST(BadInput, ValidScenarioParses) {

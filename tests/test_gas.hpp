@@ -1,5 +1,6 @@
-// test_gas.hpp — a reproducible colliding gas of spheres, shared by the
-// world and determinism tests.
+// test_gas.hpp — a reproducible colliding gas of spheres and the world
+// definition without gravity, shared by the world, contact and determinism
+// tests.
 #pragma once
 
 #include <cmath>
@@ -29,6 +30,17 @@ inline void fill_gas(World& w, int n, unsigned seed) {
                     .vy = next() - 0.5,
                     .omega = 0.1 * (next() - 0.5)});
   }
+}
+
+// A world with no gravity and the paper's material.
+inline WorldDef free_def(int capacity, double dt, double restitution = 0.4) {
+  WorldDef def = default_world_def();
+  def.capacity = capacity;
+  def.dt = dt;
+  def.material.restitution_n = restitution;
+  def.material.restitution_s = restitution;
+  def.effects.gravity = GravityMode::kNone;
+  return def;
 }
 
 }  // namespace rubble::test
