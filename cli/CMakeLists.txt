@@ -2,6 +2,7 @@
 add_executable(rubble
   main.cpp
   cmd_run.cpp
+  cmd_analyze.cpp
   cmd_collide.cpp
   cmd_form.cpp
   cmd_render.cpp
@@ -11,18 +12,14 @@ add_executable(rubble
   bench_accuracy.cpp
   bench_render.cpp
   cmd_reproduce.cpp)
-# The analysis and record rendering behind `rubble analyze` / `rubble render`,
-# a library so that the Python module (python/) gives the very same results.
-add_library(rubble_tools STATIC cmd_analyze.cpp progress.cpp record_render.cpp)
+# The record rendering behind `rubble render`, a library so that the Python
+# module (python/) draws the very same frames.
+add_library(rubble_tools STATIC progress.cpp record_render.cpp)
 target_include_directories(rubble_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(rubble_tools PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rubble_tools PUBLIC rubble_engine rubble_render CLI11::CLI11
-  PRIVATE rubble_options HDF5::HDF5)
+target_link_libraries(rubble_tools PUBLIC rubble_engine rubble_render PRIVATE rubble_options)
 target_link_libraries(rubble PRIVATE rubble_tools)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11)
-# cmd_analyze.cpp writes the /analysis group of analysis.h5 with the HDF5 C API.
-target_link_libraries(rubble PRIVATE HDF5::HDF5)
 # bench_gravity.cpp: the test aggregates (engine/src/gravity) and the -ffast-math yardstick.
 target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
 # bench_step.cpp: `rubble bench step` (stage costs and per-step latency);
@@ -35,6 +32,8 @@ target_sources(rubble PRIVATE reproduce_cases.cpp reproduce_chain1d.cpp reproduc
 target_sources(rubble PRIVATE cmd_sweep.cpp sweep_task.cpp sweep_schedule.cpp sweep_mpi.cpp
   sweep_summary.cpp)
 target_link_libraries(rubble PRIVATE PkgConfig::TOMLPP)
+# sweep_summary.cpp writes the sweep's summary.h5 with the HDF5 C API.
+target_link_libraries(rubble PRIVATE HDF5::HDF5)
 # MPI (optional): `mpirun -n K rubble sweep` spreads the cases over K ranks.
 # On when found (Debian: libopenmpi-dev); -DRUBBLE_MPI=OFF builds without.
 option(RUBBLE_MPI "Build rubble sweep with MPI when an MPI library is found" ON)

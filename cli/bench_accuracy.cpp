@@ -51,6 +51,7 @@
 #include "rubble/render/renderer.hpp"
 #include "rubble/runner.hpp"
 #include "rubble/scenario.hpp"
+#include "rubble/world_analysis.hpp"
 #include "validate.hpp"
 
 namespace rubble::cli {
@@ -228,28 +229,6 @@ std::string formation_text(const Setting& s, int n, int threads) {
          s.formation_keys + "[run]\nduration_t0 = 1\nthreads = " + std::to_string(threads) + "\n";
 }
 
-// The pre-impact analysis every run shares: force chains (S1) need Tr(sigma0).
-struct PreImpact {
-  std::vector<double> x, y, mass, radius, trace;
-  std::vector<std::int32_t> coordination;
-  Units units{};
-};
-
-PreImpact analyse_pre_impact(const World& w, const Units& units) {
-  PreImpact p;
-  const StateView s = w.state();
-  p.x.assign(s.x.begin(), s.x.end());
-  p.y.assign(s.y.begin(), s.y.end());
-  p.mass.assign(s.mass.begin(), s.mass.end());
-  p.radius.assign(s.radius.begin(), s.radius.end());
-  p.units = units;
-  const StructureReport r = analyze_structure(
-      {s.x, s.y, s.radius, s.mass, s.inertia, s.omega, s.torque, w.contacts(), units}, {});
-  p.trace = r.trace;
-  p.coordination = r.tessellation.coordination;
-  return p;
-}
-
 struct ImpactRun {
   std::vector<TrajectorySample> samples;
   double energy_in = 0;  // kinetic energy just after the impulse (J)
@@ -269,7 +248,8 @@ ImpactRun run_impact(const Setting& st, const Options& o, const std::string& agg
   for (int rep = 0; rep < reps; ++rep) {
     World w = initial_world(sc, o.threads);
     const RunPlan plan = plan_run(sc, w, o.threads);
-    if (!pre) pre = analyse_pre_impact(w, plan.units);
+    // The pre-impact analysis every run shares: force chains (S1) need Tr(sigma0).
+    if (!pre) pre = pre_impact(structure_input(w, plan.units), {});
     const double t_end = kTauEnd * plan.units.t0;
     const double interval = t_end / kFrames;
     const SnappedStep snap = snap_step(plan.dt, interval);
@@ -292,19 +272,8 @@ ImpactRun run_impact(const Setting& st, const Options& o, const std::string& agg
       out.energy_in = w.kinetic_energy();
       out.t0 = plan.units.t0;
       out.l0 = plan.units.l0;
-      PropagationSetup setup;
-      setup.x = pre->x;
-      setup.y = pre->y;
-      setup.mass = pre->mass;
-      setup.radius = pre->radius;
-      setup.pre_trace = pre->trace;
-      setup.pre_coordination = pre->coordination;
-      setup.units = plan.units;
-      setup.dt = snap.dt;
-      setup.impact_particle = ip.target;
-      setup.impact_dir_x = ip.direction[0];
-      setup.impact_dir_y = ip.direction[1];
-      setup.u_impact = ip.u_impact;
+      const PropagationSetup setup =
+          propagation_setup(*pre, snap.dt, ip.target, ip.direction, ip.u_impact, 0);
       analyzer.emplace(setup, PropagationOptions{});
       out.samples.reserve(kFrames);
     }
@@ -372,8 +341,7 @@ void run_formation(const Setting& st, const Options& o, int n, Row& row) {
   row.ms_per_step = 1e3 * row.time / static_cast<double>(rep.steps);
   const StateView s = w.state();
   const Units units = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant);
-  const StructureReport r = analyze_structure(
-      {s.x, s.y, s.radius, s.mass, s.inertia, s.omega, s.torque, w.contacts(), units}, {});
+  const StructureReport r = analyze_structure(structure_input(w, units), {});
   row.filling = r.filling_fraction;
   row.coordination = r.coordination_no_rattlers;
 }

@@ -34,6 +34,7 @@
 #include "rubble/render/layers.hpp"
 #include "rubble/runner.hpp"
 #include "rubble/units.hpp"
+#include "rubble/world_analysis.hpp"
 
 namespace rubble::cli {
 

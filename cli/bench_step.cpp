@@ -55,6 +55,7 @@
 #include "rubble/record.hpp"
 #include "rubble/runner.hpp"
 #include "rubble/world.hpp"
+#include "rubble/world_analysis.hpp"
 #include "validate.hpp"
 
 namespace rubble::cli {

@@ -7,7 +7,6 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "rubble/aggregate.hpp"
-#include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/runner.hpp"
@@ -17,29 +16,11 @@ namespace rubble::cli {
 
 namespace {
 
-// Writes `w` as an aggregate file (a record with one frame and the
-// checkpoint, with its structure in the metadata) and prints its summary.
-void write_aggregate(const World& w, RecordMeta meta, const std::string& out, bool force) {
-  // Structure of the result (paper checks: filling 0.75-0.79, Z > 3).
-  const StateView s = w.state();
-  const Units units = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant);
-  const StructureReport st = analyze_structure(
-      {s.x, s.y, s.radius, s.mass, s.inertia, s.omega, s.torque, w.contacts(), units}, {});
-  meta.units = units;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6f", st.filling_fraction);
-  meta.extra["filling_fraction"] = buf;
-  std::snprintf(buf, sizeof buf, "%.6f", st.coordination_no_rattlers);
-  meta.extra["coordination_no_rattlers"] = buf;
-  meta.extra["particle_order"] = "spatial";
-  std::vector<double> stress;
-  std::vector<std::int32_t> coordination;
-  frame_stress(w, stress, coordination);
-  RecordWriter rec(out, meta, w, {true, true, true}, force);
-  rec.append_frame(w, &stress, &coordination);
-  rec.write_checkpoint(w);
-  rec.close();
-
+// Writes `w` as an aggregate file (rubble::write_aggregate) and prints its
+// summary.
+void write_and_print(const World& w, const RecordMeta& meta, const std::string& out, bool force) {
+  const AggregateSummary st = rubble::write_aggregate(w, meta, out, force);
+  const Units& units = st.units;
   std::printf("aggregate: %s\n", out.c_str());
   std::printf("  particles                 %d\n", w.size());
   std::printf("  filling fraction          %.4f   (paper: 0.75-0.79)\n", st.filling_fraction);
@@ -66,7 +47,7 @@ void renumber_aggregate(const std::string& in, const std::string& out, bool forc
   World w = reader.load_checkpoint(threads);
   w = renumber_particles(w, spatial_order(w.state()));
   w.reset_clock();
-  write_aggregate(w, meta, out, force);
+  write_and_print(w, meta, out, force);
   std::printf("  renumbered in spatial order from %s\n", in.c_str());
 }
 
@@ -133,7 +114,7 @@ void add_form_command(CLI::App& app) {
     meta.extra["formation_static"] = report.reached_static ? "1" : "0";
     std::snprintf(buf, sizeof buf, "%.3e", report.final_ke_ratio);
     meta.extra["formation_final_ke_ratio"] = buf;
-    write_aggregate(w, meta, opt->out, opt->force);
+    write_and_print(w, meta, opt->out, opt->force);
     std::printf("  formation: %lld steps, %.4g s simulated, %.1f s wall\n",
                 static_cast<long long>(report.steps), report.sim_time, report.wall_seconds);
     std::printf("  static                    %s (KE/|U0| regained from rest without drag: %.2e)\n",

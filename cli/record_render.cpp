@@ -12,6 +12,7 @@
 #include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
+#include "rubble/record_analysis.hpp"
 #include "rubble/render/frame_pipeline.hpp"
 #include "rubble/render/image.hpp"
 #include "rubble/render/layers.hpp"
@@ -21,23 +22,6 @@ namespace rubble::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// A frame's stress tensors times `scale`: stored, or from its contacts.
-void frame_stress(const std::string& label, bool has_contacts, std::span<const double> radius,
-                  std::span<const double> inertia, const RecordFrame& f, double scale,
-                  QuadronTessellation& scratch, std::vector<double>& out) {
-  out.resize(4 * f.x.size());
-  if (!f.stress.empty()) {
-    for (std::size_t q = 0; q < out.size(); ++q) out[q] = f.stress[q] * scale;
-    return;
-  }
-  if (!has_contacts) {
-    throw Error(label +
-                ": the stress needs stress or contacts in the record (scenario [output] fields)");
-  }
-  compute_quadrons(f.x, f.y, radius, f.contacts, scratch);
-  particle_stress({radius, inertia, f.omega, f.torque, f.contacts}, scratch.area, scale, out);
-}
 
 bool needs(const std::vector<std::string>& layers, std::initializer_list<const char*> names) {
   for (const auto& l : layers) {
@@ -82,21 +66,15 @@ std::vector<bool> png_frames(const RenderSource& src, const RenderJob& job) {
 
 }  // namespace
 
-void record_frame_stress(const RecordReader& rec, const RecordFrame& f, double scale,
-                         QuadronTessellation& scratch, std::vector<double>& out) {
-  const RecordStatic& st = rec.statics();
-  frame_stress(rec.path(), rec.fields().contacts, st.radius, st.inertia, f, scale, scratch, out);
-}
-
 RenderSource render_source_of(const RecordReader& rec) {
   RenderSource s;
   const RecordMeta& meta = rec.meta();
   s.label = rec.path();
   s.units = meta.units;
-  if (auto it = meta.extra.find("impact.target"); it != meta.extra.end()) {
-    s.impact_target = std::stoi(it->second);
-    s.impact_dx = std::stod(meta.extra.at("impact.direction_x"));
-    s.impact_dy = std::stod(meta.extra.at("impact.direction_y"));
+  if (ImpactRecord im; impact_of(meta, im)) {
+    s.impact_target = im.particle;
+    s.impact_dx = im.direction[0];
+    s.impact_dy = im.direction[1];
   }
   s.radius = rec.statics().radius;
   s.inertia = rec.statics().inertia;
@@ -187,8 +165,8 @@ FrameRender::FrameRender(const RenderJob& job, RenderSource source, const Record
   if (needs(job.layers, {"stress0", "chains", "shear12", "shear21"})) {
     QuadronTessellation tess;
     std::vector<double> s;
-    frame_stress(m.src.label, m.src.contacts, m.src.radius, m.src.inertia, f0,
-                 1.0 / m.src.units.sigma0, tess, s);
+    recorded_stress(m.src.label, m.src.contacts, m.src.radius, m.src.inertia, f0,
+                    1.0 / m.src.units.sigma0, tess, s);
     m.trace0.resize(f0.x.size());
     for (std::size_t k = 0; k < m.trace0.size(); ++k) m.trace0[k] = s[4 * k] + s[4 * k + 3];
     m.chain = render::chain_mask_from_stress0(m.trace0);

@@ -15,12 +15,6 @@
 
 namespace rubble::cli {
 
-// A frame's particle stress tensors (N x 4, sigma~) times `scale`: the ones
-// the record stored, or computed from the frame's contacts (quadrons and
-// eq. 3) when it did not. Throws rubble::Error if it has neither.
-void record_frame_stress(const RecordReader& rec, const RecordFrame& f, double scale,
-                         QuadronTessellation& scratch, std::vector<double>& out);
-
 // Where a render's frames come from: a record, or a run as it steps.
 struct RenderSource {
   std::string label;  // the record's path (or the run's), for messages

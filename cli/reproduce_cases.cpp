@@ -13,6 +13,7 @@
 #include "reproduce.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
+#include "rubble/record_analysis.hpp"
 
 namespace rubble::cli::reproduce {
 
@@ -195,67 +196,28 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   res.record = rr.record_path;
   res.steps = rr.steps;
 
-  // Pre-impact structure from frame 0 (positions and contact forces are the
-  // pre-impact ones, see runner.cpp).
-  const RecordReader rec(rr.record_path);
-  const RecordStatic& st = rec.statics();
-  const RecordFrame f0 = rec.frame(0);
-  res.units = rec.meta().units;
-  res.particles = static_cast<int>(st.radius.size());
-  res.structure = analyze_structure(StructureInput{f0.x, f0.y, st.radius, st.mass, st.inertia,
-                                                   f0.omega, f0.torque, f0.contacts, res.units},
-                                    StructureOptions{sc.analysis.chain_fraction, 100, 40});
-
-  // Propagation over every frame.
-  const ImpactPlan& ip = rr.plan.impact;
-  PropagationSetup ps;
-  ps.x = f0.x;
-  ps.y = f0.y;
-  ps.mass = st.mass;
-  ps.radius = st.radius;
-  ps.pre_trace = res.structure.trace;
-  ps.pre_coordination = res.structure.tessellation.coordination;
-  ps.pre_contacts = f0.contacts;
-  ps.units = res.units;
-  ps.dt = rr.plan.dt;
-  ps.impact_time = 0;
-  ps.impact_particle = ip.target;
-  ps.impact_dir_x = ip.direction[0];
-  ps.impact_dir_y = ip.direction[1];
-  ps.u_impact = ip.u_impact;
-  PropagationOptions po;
-  po.alpha = sc.analysis.alpha;
-  po.window_t0 = sc.analysis.window_t0;
-  po.s1_fraction = sc.analysis.eta_s1;
-  po.s2_fraction = sc.analysis.eta_s2;
-  PropagationAnalyzer an(ps, po);
-  const double scale = nondimensional_stress_scale(res.units);
-  std::vector<double> stress;
-  QuadronTessellation tq;
-  for (int k = 0; k < rec.frame_count(); ++k) {
-    const RecordFrame f = k == 0 ? f0 : rec.frame(k);
-    record_frame_stress(rec, f, scale, tq, stress);
-    PropagationFrame pf;
-    pf.step = f.step;
-    pf.time = f.time;
-    pf.x = f.x;
-    pf.y = f.y;
-    pf.vx = f.vx;
-    pf.vy = f.vy;
-    pf.contacts = f.contacts;
-    pf.has_contacts = rec.fields().contacts;
-    pf.stress = stress;
-    an.add_frame(pf);
-  }
-  res.metrics = an.frames();
-  res.chain = an.chain();
-  res.radius_of_gyration = an.radius_of_gyration();
-  res.u_threshold = an.u_threshold();
-  res.impact_particle = ip.target;
-  res.impact_dir[0] = ip.direction[0];
-  res.impact_dir[1] = ip.direction[1];
-  res.impact_x = an.impact_x();
-  res.impact_y = an.impact_y();
+  // The record's analysis with the scenario's [analysis] settings: the
+  // pre-impact structure from frame 0 (positions and contact forces are the
+  // pre-impact ones, see runner.cpp) and the propagation over every frame.
+  RecordAnalysisOptions ao;
+  ao.chain_fraction = sc.analysis.chain_fraction;
+  ao.alpha = sc.analysis.alpha;
+  ao.window_t0 = sc.analysis.window_t0;
+  ao.s1 = sc.analysis.eta_s1;
+  ao.s2 = sc.analysis.eta_s2;
+  RecordAnalysis a = analyze_record(rr.record_path, ao);
+  res.units = a.units;
+  res.particles = a.summary.particles;
+  res.structure = std::move(a.structure);
+  res.metrics = std::move(a.frames);
+  res.chain = std::move(a.chain);
+  res.radius_of_gyration = a.radius_of_gyration;
+  res.u_threshold = a.summary.u_threshold;
+  res.impact_particle = a.impact.particle;
+  res.impact_dir[0] = a.impact.direction[0];
+  res.impact_dir[1] = a.impact.direction[1];
+  res.impact_x = a.impact_x;
+  res.impact_y = a.impact_y;
   res.ran = true;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

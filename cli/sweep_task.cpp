@@ -21,6 +21,7 @@
 #include "rubble/error.hpp"
 #include "rubble/overrides.hpp"
 #include "rubble/record.hpp"
+#include "rubble/record_analysis.hpp"
 #include "rubble/runner.hpp"
 #include "sweep.hpp"
 
@@ -96,82 +97,32 @@ void write_result(const std::string& path, const TaskResult& r) {
   if (ec) throw Error(path + ": cannot rename into place: " + ec.message());
 }
 
-// The numbers of a flat JSON object (`rubble analyze --json`); strings are
-// skipped, null reads NaN.
-std::map<std::string, double> json_numbers(const std::string& j) {
-  std::map<std::string, double> out;
-  std::size_t i = j.find('{');
-  if (i == std::string::npos) throw Error("analysis printed no JSON object");
-  auto skip_ws = [&] {
-    while (i < j.size() && std::isspace(static_cast<unsigned char>(j[i]))) ++i;
-  };
-  auto read_string = [&] {
-    std::string s;
-    ++i;  // opening quote
-    while (i < j.size() && j[i] != '"') {
-      if (j[i] == '\\' && i + 1 < j.size()) ++i;
-      s += j[i++];
-    }
-    ++i;
-    return s;
-  };
-  ++i;
-  while (true) {
-    skip_ws();
-    if (i >= j.size() || j[i] == '}') break;
-    if (j[i] == ',') {
-      ++i;
-      continue;
-    }
-    if (j[i] != '"') throw Error("analysis JSON: expected a key");
-    const std::string key = read_string();
-    skip_ws();
-    if (i >= j.size() || j[i] != ':') throw Error("analysis JSON: expected ':' after " + key);
-    ++i;
-    skip_ws();
-    if (i < j.size() && j[i] == '"') {
-      read_string();
-    } else if (j.compare(i, 4, "null") == 0) {
-      out[key] = std::numeric_limits<double>::quiet_NaN();
-      i += 4;
-    } else {
-      char* end = nullptr;
-      const double v = std::strtod(j.c_str() + i, &end);
-      if (end == j.c_str() + i) throw Error("analysis JSON: bad value of " + key);
-      out[key] = v;
-      i = static_cast<std::size_t>(end - j.c_str());
-    }
-  }
-  return out;
-}
-
-// `rubble analyze RECORD --json` in a child process: the metrics are then
-// exactly the command's keys.
+// The case's record analysed (rubble/record_analysis.hpp) with the
+// scenario's [analysis] settings, its files written into out_dir. The
+// metrics are the numbers of its summary.json at that file's precision
+// (%.10g; null: NaN), so that a sweep's tables hold what the files hold.
 std::map<std::string, double> analyze(const Scenario& sc, const std::string& record,
                                       const std::string& out_dir) {
-  char args[512];
-  std::snprintf(args, sizeof args,
-                " --alpha %.17g --chain-fraction %.17g --s1 %.17g --s2 %.17g --window-t0 %.17g",
-                sc.analysis.alpha, sc.analysis.chain_fraction, sc.analysis.eta_s1,
-                sc.analysis.eta_s2, sc.analysis.window_t0);
-  // popen runs a shell: name this program by its path, not /proc/self/exe.
-  const std::string self = fs::read_symlink("/proc/self/exe").string();
-  const std::string cmd = "'" + self + "' analyze '" + record + "' -o '" + out_dir + "' --json" +
-                          args + " 2>'" + out_dir + ".log'";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) throw Error("cannot start rubble analyze");
-  std::string text;
-  std::array<char, 4096> buf;
-  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), p)) text.append(buf.data(), n);
-  const int st = ::pclose(p);
-  if (st != 0) {
-    const std::string log = read_text_file(out_dir + ".log");
-    throw Error("rubble analyze failed: " + (log.empty()
-                                                 ? "exit status " + std::to_string(st)
-                                                 : log.substr(0, log.find_last_not_of("\n") + 1)));
+  RecordAnalysisOptions o;
+  o.alpha = sc.analysis.alpha;
+  o.chain_fraction = sc.analysis.chain_fraction;
+  o.s1 = sc.analysis.eta_s1;
+  o.s2 = sc.analysis.eta_s2;
+  o.window_t0 = sc.analysis.window_t0;
+  const RecordAnalysis a = analyze_record(record, o);
+  write_analysis(a, out_dir);
+  std::map<std::string, double> out;
+  for (const SummaryField& f : summary_fields(a.summary)) {
+    if (f.text) continue;
+    double v = std::numeric_limits<double>::quiet_NaN();
+    if (std::isfinite(f.number)) {
+      char b[40];
+      std::snprintf(b, sizeof b, "%.10g", f.number);
+      v = std::strtod(b, nullptr);
+    }
+    out[f.key] = v;
   }
-  fs::remove(out_dir + ".log");
-  return json_numbers(text);
+  return out;
 }
 
 std::string aggregate_of(const std::string& dir, const std::string& formation) {
@@ -186,28 +137,18 @@ TaskResult form(const Sweep& sw, const std::string& dir, const SweepFormation& f
   FormationReport report;
   World w = form_aggregate(sc, threads, report);
   w.reset_clock();
-  // An aggregate file as `rubble form` writes it: one frame and the checkpoint.
+  // An aggregate file as `rubble form` writes it.
   RecordMeta meta;
   meta.scenario_name = sc.name;
   meta.scenario_text = sc.text;
   meta.scenario_path = sc.path;
   meta.seed = sc.seed;
-  const StateView s = w.state();
-  meta.units = compute_units(s.x, s.y, s.radius, s.mass, w.def().gravitational_constant);
   meta.extra["formation_static"] = report.reached_static ? "1" : "0";
   meta.extra["formation_steps"] = std::to_string(report.steps);
-  meta.extra["particle_order"] = "spatial";
   std::string o;
   for (const auto& x : sc.overrides) o += (o.empty() ? "" : "\n") + x;
   meta.extra["overrides"] = o;
-  std::vector<double> stress;
-  std::vector<std::int32_t> coordination;
-  frame_stress(w, stress, coordination);
-  const std::string out = aggregate_of(dir, f.id);
-  RecordWriter rec(out, meta, w, {true, true, true}, true);
-  rec.append_frame(w, &stress, &coordination);
-  rec.write_checkpoint(w);
-  rec.close();
+  write_aggregate(w, meta, aggregate_of(dir, f.id), true);
   r.ok = true;
   r.state_hash = hex(w.state_hash());
   r.steps = report.steps;

@@ -41,7 +41,8 @@ target_include_directories(rubble_core PUBLIC
 target_link_libraries(rubble_core PUBLIC rubble_gravity PRIVATE rubble_options box2d::box2d
   OpenMP::OpenMP_CXX)
 
-# HDF5 records, checkpoints, XDMF sidecars.
+# HDF5 records, checkpoints, XDMF sidecars, aggregate files, the analysis of
+# a record and its output files.
 add_library(rubble_io STATIC
   src/io/h5.cpp
   src/io/h5_attributes.cpp
@@ -52,19 +53,28 @@ add_library(rubble_io STATIC
   src/io/record_writer.cpp
   src/io/record_resume.cpp
   src/io/record_reader.cpp
-  src/io/xdmf.cpp)
+  src/io/record_impact.cpp
+  src/io/xdmf.cpp
+  src/io/aggregate_writer.cpp
+  src/io/record_analysis.cpp
+  src/io/analysis_writer.cpp)
 target_include_directories(rubble_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(rubble_io PRIVATE
   RUBBLE_VERSION="${PROJECT_VERSION}" RUBBLE_GIT_REVISION="${RUBBLE_GIT_REVISION}")
-target_link_libraries(rubble_io PUBLIC rubble_core PRIVATE rubble_options HDF5::HDF5)
+# The io layer also writes the library's products (aggregates, analysis
+# outputs) and reads a record into the analysis: it stands on rubble_analysis.
+target_link_libraries(rubble_io PUBLIC rubble_analysis rubble_core PRIVATE rubble_options
+  HDF5::HDF5)
 
 # Analysis: quadrons, particle stress, force chains, propagation metrics.
 add_library(rubble_analysis STATIC
   src/analysis/quadrons.cpp
   src/analysis/stress.cpp
   src/analysis/metrics.cpp
+  src/analysis/pre_impact.cpp
+  src/analysis/world_analysis.cpp
   src/analysis/accuracy.cpp)
 target_include_directories(rubble_analysis PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>

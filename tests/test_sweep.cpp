@@ -14,6 +14,7 @@
 
 #include "rubble/error.hpp"
 #include "rubble/overrides.hpp"
+#include "rubble/record_analysis.hpp"
 #include "rubble/scenario.hpp"
 #include "rubble/sweep.hpp"
 
@@ -223,14 +224,16 @@ TEST(Sweep, StudentTIntervals) {
 }
 
 TEST(Sweep, MetricKeysAreThoseOfAnalyze) {
-  // Every key the sweep accepts is printed by `rubble analyze --json`
-  // (cli/cmd_analyze.cpp): the list is checked against the source.
-  std::ifstream in(std::string(RUBBLE_SOURCE_DIR) + "/cli/cmd_analyze.cpp");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // Every key the sweep accepts is a number `rubble analyze --json` prints
+  // (analysis_json of a summary with propagation).
+  AnalysisSummary s;
+  s.has_propagation = true;
+  const std::string json = analysis_json(s);
+  ASSERT_FALSE(analyze_metric_keys().empty());
   for (const std::string& k : analyze_metric_keys()) {
-    EXPECT_NE(ss.str().find("\\\"" + k + "\\\": "), std::string::npos) << k;
+    EXPECT_NE(json.find("\"" + k + "\": "), std::string::npos) << k << " in " << json;
   }
+  EXPECT_NE(json.find("\"impact_source\": \"\""), std::string::npos) << json;
 }
 
 }  // namespace

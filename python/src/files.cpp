@@ -9,11 +9,11 @@
 #include <memory>
 #include <string>
 
-#include "analyze.hpp"
 #include "bind.hpp"
 #include "record_render.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
+#include "rubble/record_analysis.hpp"
 #include "rubble/render/image.hpp"
 #include "rubble/runner.hpp"
 #include "rubble/scenario.hpp"
@@ -248,9 +248,7 @@ void bind_files(pyb::module_& m) {
          double chain_fraction, double s1, double s2, double window_t0, double bin_width,
          double trace_threshold, int histogram_bins, int impact_particle,
          const std::vector<double>& impact_direction, double u_impact) {
-        cli::AnalyzeOptions o;
-        o.record = record;
-        o.out = out;
+        RecordAnalysisOptions o;
         o.alpha = alpha;
         o.u_threshold = u_threshold;
         o.chain_fraction = chain_fraction;
@@ -267,7 +265,9 @@ void bind_files(pyb::module_& m) {
         o.impact_direction = impact_direction;
         o.u_impact = u_impact;
         pyb::gil_scoped_release unlocked;
-        return cli::analyze_record(o);
+        const RecordAnalysis a = analyze_record(record, o);
+        write_analysis(a, out);
+        return analysis_json(a.summary);
       },
       pyb::arg("record"), pyb::arg("out"), pyb::arg("alpha"), pyb::arg("u_threshold"),
       pyb::arg("chain_fraction"), pyb::arg("s1"), pyb::arg("s2"), pyb::arg("window_t0"),

@@ -287,6 +287,29 @@ struct PropagationSetup {
   double u_impact = 1;                        // |impulse| / v0
 };
 
+// The pre-impact state a propagation analysis starts from (the frame just
+// before the impulse): its positions, masses, radii and contacts, copied so
+// that a PropagationSetup can point into them, and its structure, whose
+// stress Tr(sigma~0) defines the force chains S1.
+struct PreImpact {
+  std::vector<double> x, y, mass, radius;  // (N) SI
+  std::vector<Contact> contacts;
+  Units units{};
+  StructureReport structure;
+};
+
+// The pre-impact stress helper: analyze_structure() of `in`, kept with the
+// arrays above. Every propagation analysis (records, benchmarks) uses it.
+PreImpact pre_impact(const StructureInput& in, const StructureOptions& options);
+
+// The setup of a propagation analysis from its pre-impact state (whose
+// arrays it points into: `pre` must outlive it) and the impulse: particle,
+// unit direction (x, y), u_impact = |impulse| / v0, applied at run time
+// impact_time (s), with steps of dt (s).
+PropagationSetup propagation_setup(const PreImpact& pre, double dt, int impact_particle,
+                                   const double impact_direction[2], double u_impact,
+                                   double impact_time);
+
 // One frame after the impact.
 struct PropagationFrame {
   std::int64_t step = 0;                 // steps since the start of the run

@@ -48,6 +48,26 @@ struct RecordMeta {
   std::string git_revision;
 };
 
+// The impulse a run applied, as its record stores it (root attributes
+// extra.impact.target, .direction_x, .direction_y, .speed, .u_impact, .time,
+// .description; numbers as numbers, docs/hdf5-schema.md).
+struct ImpactRecord {
+  int particle = -1;             // the impacted particle (its id in the record)
+  double direction[2] = {0, 0};  // unit vector of the velocity impulse
+  double speed = 0;              // |impulse| (m/s)
+  double u_impact = 0;           // speed / v0
+  double time = 0;               // run time of the impulse (s)
+  std::string description;       // one line for people
+  double angle() const;          // direction angle (rad) anticlockwise from +x
+};
+
+// Stores `impact` in meta.extra (the attributes above), as `rubble run` does.
+void set_impact(RecordMeta& meta, const ImpactRecord& impact);
+// The impact a record's metadata holds: false when it has none
+// (extra.impact.target absent). Keys it lacks keep ImpactRecord's defaults.
+// Throws rubble::Error naming the key when a value is not a number.
+bool impact_of(const RecordMeta& meta, ImpactRecord& out);
+
 // Optional per-frame fields, written only when the scene asks for them.
 struct FrameFields {
   bool contacts = false;      // contact list with forces and failure flags
@@ -176,6 +196,20 @@ void save_checkpoint(const World& world, const std::string& path, bool overwrite
 // cannot read, or a damaged checkpoint (the reloaded state's hash differs
 // from the stored one).
 World load_checkpoint(const std::string& path, int threads);
+
+// Aggregate files (what `rubble form` and a sweep's formations write): a
+// record with one frame (contacts, stress, coordination) and the checkpoint,
+// its units and structure in the metadata (extra.filling_fraction and
+// extra.coordination_no_rattlers, "%.6f"; extra.particle_order = "spatial").
+// The world should be at rest with its clock reset. Throws like
+// RecordWriter. Returns the structure it stored.
+struct AggregateSummary {
+  Units units{};  // computed from the world's state
+  double filling_fraction = 0, coordination_no_rattlers = 0;
+  int rattlers = 0;
+};
+AggregateSummary write_aggregate(const World& world, RecordMeta meta, const std::string& path,
+                                 bool overwrite);
 
 // Writes the XDMF sidecar for a record so ParaView opens its frames: a
 // temporal collection of Polyvertex grids whose geometry and attributes are

@@ -78,9 +78,4 @@ std::int64_t planned_frames(std::int64_t total_steps, std::int64_t every);
 // touching anything if the record exists and !overwrite.
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
 
-// Per-particle stress tensors (N x 4, SI) and coordination numbers of the
-// world's current state (quadron areas + paper eq. 3).
-void frame_stress(const World& world, std::vector<double>& stress,
-                  std::vector<std::int32_t>& coordination);
-
 }  // namespace rubble

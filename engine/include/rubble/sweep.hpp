@@ -66,8 +66,8 @@ struct Sweep {
 Sweep load_sweep(const std::string& path, bool validate_cases = true);
 Sweep parse_sweep(const std::string& text, const std::string& path, bool validate_cases = true);
 
-// The numeric keys of `rubble analyze --json` (cli/cmd_analyze.cpp) that a
-// sweep may collect.
+// The numeric keys of `rubble analyze --json` that a sweep may collect
+// (summary_number_keys() of rubble/record_analysis.hpp).
 const std::vector<std::string>& analyze_metric_keys();
 
 // 64-bit FNV-1a of a text, as 16 hex digits (stable across builds and hosts).

@@ -17,6 +17,7 @@
 #include "rubble/error.hpp"
 #include "rubble/material.hpp"
 #include "rubble/record.hpp"
+#include "rubble/world_analysis.hpp"
 
 namespace rubble {
 
@@ -149,17 +150,6 @@ void check_finite(const World& w) {
 }
 
 }  // namespace
-
-void frame_stress(const World& world, std::vector<double>& stress,
-                  std::vector<std::int32_t>& coordination) {
-  const StateView s = world.state();
-  QuadronTessellation tess;
-  compute_quadrons(s.x, s.y, s.radius, world.contacts(), tess);
-  stress.assign(4 * s.size(), 0.0);
-  particle_stress({s.radius, s.inertia, s.omega, s.torque, world.contacts()}, tess.area, 1.0,
-                  stress);
-  coordination.assign(tess.coordination.begin(), tess.coordination.end());
-}
 
 World initial_world(const Scenario& sc, int threads,
                     const std::function<void(const std::string&)>& log) {
@@ -323,10 +313,15 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       }
       plan.units = m.units;
       plan.total_steps = static_cast<std::int64_t>(get_extra(m, "total_steps"));
-      plan.has_impact = m.extra.count("impact.target") > 0;
+      ImpactRecord applied;
+      plan.has_impact = impact_of(m, applied);
       if (plan.has_impact) {
-        plan.impact.target = static_cast<int>(get_extra(m, "impact.target"));
-        plan.impact.u_impact = get_extra(m, "impact.u_impact");
+        plan.impact.target = applied.particle;
+        plan.impact.direction[0] = applied.direction[0];
+        plan.impact.direction[1] = applied.direction[1];
+        plan.impact.speed = applied.speed;
+        plan.impact.u_impact = applied.u_impact;
+        plan.impact.description = applied.description;
       }
       plan.dt = m.world.dt;
       plan.compute_stress = reader.fields().stress;
@@ -403,13 +398,12 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       const auto t = static_cast<std::size_t>(ip.target);
       world->set_velocity(ip.target, s.vx[t] + ip.speed * ip.direction[0],
                           s.vy[t] + ip.speed * ip.direction[1]);
-      meta.extra["impact.target"] = std::to_string(ip.target);
-      meta.extra["impact.direction_x"] = fmt("%.17g", ip.direction[0]);
-      meta.extra["impact.direction_y"] = fmt("%.17g", ip.direction[1]);
-      meta.extra["impact.u_impact"] = fmt("%.17g", ip.u_impact);
-      meta.extra["impact.speed"] = fmt("%.17g", ip.speed);
-      meta.extra["impact.description"] = ip.description;
-      meta.extra["impact.time"] = "0";
+      set_impact(meta, ImpactRecord{ip.target,
+                                    {ip.direction[0], ip.direction[1]},
+                                    ip.speed,
+                                    ip.u_impact,
+                                    0,
+                                    ip.description});
       log("impact: " + ip.description);
     }
     rec.emplace(res.record_path, meta, *world, fields, opt.overwrite);

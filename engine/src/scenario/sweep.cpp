@@ -17,6 +17,7 @@
 
 #include "rubble/error.hpp"
 #include "rubble/overrides.hpp"
+#include "rubble/record_analysis.hpp"
 #include "rubble/scenario.hpp"
 #include "scenario/overrides.hpp"
 
@@ -211,41 +212,7 @@ std::string stable_hash(const std::string& text) {
 }
 
 const std::vector<std::string>& analyze_metric_keys() {
-  static const std::vector<std::string> keys = {"particles",
-                                                "frames",
-                                                "filling_fraction",
-                                                "coordination_all",
-                                                "coordination_no_rattlers",
-                                                "rattlers",
-                                                "tessellation_rel_error",
-                                                "overlapping_quadron_fraction",
-                                                "particle_area_excess",
-                                                "nonpositive_area_count",
-                                                "nonpositive_signed_area_count",
-                                                "median_abs_trace",
-                                                "max_abs_trace",
-                                                "median_over_max_trace",
-                                                "p_trace_gt_100",
-                                                "trace_threshold",
-                                                "tail_scale",
-                                                "tail_ks",
-                                                "radius_of_gyration_m",
-                                                "radius_of_gyration_l0",
-                                                "sigma0",
-                                                "t0",
-                                                "v0",
-                                                "l0",
-                                                "components",
-                                                "void_cells",
-                                                "impact_particle",
-                                                "u_impact",
-                                                "u_threshold",
-                                                "tau_final",
-                                                "D_final",
-                                                "eta_min",
-                                                "eta_max",
-                                                "scattered_final"};
-  return keys;
+  return summary_number_keys();
 }
 
 Sweep parse_sweep(const std::string& text, const std::string& path, bool validate_cases) {
