@@ -10,6 +10,8 @@ add_executable(rubble
   cmd_bench.cpp
   bench_gravity.cpp
   bench_accuracy.cpp
+  bench_accuracy_runs.cpp
+  bench_accuracy_report.cpp
   bench_render.cpp
   cmd_reproduce.cpp)
 # The record rendering behind `rubble render`, a library so that the Python

@@ -37,6 +37,7 @@ if(TARGET rubble_render)
   add_executable(fuzz_cli fuzz_cli.cpp ${cli_dir}/cmd_run.cpp ${cli_dir}/cmd_collide.cpp
     ${cli_dir}/cmd_form.cpp ${cli_dir}/cmd_render.cpp ${cli_dir}/cmd_analyze.cpp
     ${cli_dir}/cmd_bench.cpp ${cli_dir}/bench_gravity.cpp ${cli_dir}/bench_accuracy.cpp
+    ${cli_dir}/bench_accuracy_runs.cpp ${cli_dir}/bench_accuracy_report.cpp
     ${cli_dir}/bench_step.cpp ${cli_dir}/bench_lammps.cpp ${cli_dir}/cmd_reproduce.cpp
     ${cli_dir}/reproduce_cases.cpp ${cli_dir}/reproduce_chain1d.cpp
     ${cli_dir}/reproduce_figures.cpp ${cli_dir}/progress.cpp ${cli_dir}/record_render.cpp)
