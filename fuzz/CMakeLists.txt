@@ -40,7 +40,8 @@ if(TARGET rubble_render)
     ${cli_dir}/bench_accuracy_runs.cpp ${cli_dir}/bench_accuracy_report.cpp
     ${cli_dir}/bench_step.cpp ${cli_dir}/bench_lammps.cpp ${cli_dir}/cmd_reproduce.cpp
     ${cli_dir}/reproduce_cases.cpp ${cli_dir}/reproduce_chain1d.cpp
-    ${cli_dir}/reproduce_figures.cpp ${cli_dir}/progress.cpp ${cli_dir}/record_render.cpp)
+    ${cli_dir}/reproduce_figures.cpp ${cli_dir}/reproduce_draw.cpp
+    ${cli_dir}/reproduce_maps.cpp ${cli_dir}/reproduce_plots.cpp ${cli_dir}/progress.cpp ${cli_dir}/record_render.cpp)
   target_include_directories(fuzz_cli PRIVATE ${cli_dir} ${CMAKE_SOURCE_DIR}/engine/src)
   target_compile_definitions(fuzz_cli PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
   target_link_libraries(fuzz_cli PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11
