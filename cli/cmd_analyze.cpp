@@ -1,6 +1,6 @@
 // cmd_analyze.cpp — `rubble analyze RECORD.h5 [-o DIR] [--json]`: the
 // library's analyze_record() (rubble/record_analysis.hpp) of a record or an
-// aggregate, its files written into DIR (default <record stem>_analysis)
+// aggregate, its files written into DIR (default out/analyze/<record stem>)
 // and its summary printed.
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "output_folder.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record_analysis.hpp"
 #include "validate.hpp"
@@ -18,23 +19,10 @@ namespace {
 
 struct Options {
   std::string record;
-  std::string out;    // output folder; empty: <record stem>_analysis beside the record
+  std::string out;    // output folder; empty: out/analyze/<record stem>
   bool json = false;  // print the JSON object instead of the summary
   RecordAnalysisOptions analysis;
 };
-
-// <record stem>_analysis beside the record (the stem without .partial and
-// .h5).
-std::string default_out(const std::string& record) {
-  const std::filesystem::path p(record);
-  std::string stem = p.filename().string();
-  for (const std::string e : {".partial", ".h5"}) {
-    if (stem.size() > e.size() && stem.compare(stem.size() - e.size(), e.size(), e) == 0) {
-      stem.resize(stem.size() - e.size());
-    }
-  }
-  return (p.parent_path() / (stem + "_analysis")).string();
-}
 
 void print_summary(const RecordAnalysis& a, const std::string& out) {
   const AnalysisSummary& s = a.summary;
@@ -65,7 +53,7 @@ void print_summary(const RecordAnalysis& a, const std::string& out) {
 
 void run_analyze(const Options& opt) {
   const RecordAnalysis a = analyze_record(opt.record, opt.analysis);
-  const std::string out = opt.out.empty() ? default_out(opt.record) : opt.out;
+  const std::string out = opt.out.empty() ? default_output_folder(opt.record, "analyze") : opt.out;
   write_analysis(a, out);
   if (opt.json) {
     std::printf("%s\n", analysis_json(a.summary).c_str());
@@ -83,7 +71,9 @@ void add_analyze_command(CLI::App& app) {
   auto opt = std::make_shared<Options>();
   RecordAnalysisOptions& a = opt->analysis;
   cmd->add_option("record", opt->record, "Record (.h5) written by rubble run / form")->required();
-  cmd->add_option("-o,--out", opt->out, "Output folder (default: <record>_analysis)");
+  cmd->add_option(
+      "-o,--out", opt->out,
+      "Output folder (default: out/analyze/<file stem>; for DIR/record.h5: out/analyze/DIR)");
   cmd->add_flag("--json", opt->json, "Print one JSON object instead of the summary");
   cmd->add_option("--alpha", a.alpha, "D(tau): u_th = alpha * u_impact")
       ->check(number_in(0, 1, true))

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "output_folder.hpp"
 #include "record_render.hpp"
 #include "rubble/error.hpp"
 #include "rubble/render/layers.hpp"
@@ -78,7 +79,9 @@ void add_render_command(CLI::App& app) {
       ->check(number_in(0, 1e300));
   cmd->add_option("--png-every", opt->png_every, "PNGs of every K-th frame (frame 0 first)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--out", opt->out, "Output folder (default: the record's folder)");
+  cmd->add_option("--out", opt->out,
+                  "Output folder (default: out/render/<file stem>; for DIR/record.h5: "
+                  "out/render/DIR)");
   cmd->add_option("--size", opt->size, "Image size WxH")->capture_default_str();
   cmd->add_option("--name", opt->name, "Output stem: NAME_NNNN.png, NAME.mp4")
       ->capture_default_str();
@@ -108,9 +111,8 @@ void add_render_command(CLI::App& app) {
     }
     if (!std::filesystem::exists(opt->record)) throw Error(opt->record + ": no such file");
     const std::string dir =
-        opt->out.empty() ? std::filesystem::path(opt->record).parent_path().string() : opt->out;
-    const RenderOutputs o =
-        render_record_with_progress("render", opt->record, job, dir.empty() ? "." : dir);
+        opt->out.empty() ? default_output_folder(opt->record, "render") : opt->out;
+    const RenderOutputs o = render_record_with_progress("render", opt->record, job, dir);
     if (!o.pngs.empty())
       std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
     if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());

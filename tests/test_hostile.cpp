@@ -10,11 +10,13 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "cli_util.hpp"
 #include "io/h5.hpp"
@@ -150,6 +152,29 @@ TEST(Hostile, NamesAndPathsStayInTheOutputFolder) {
   for (int k = 0; k < 1000; ++k) deep += "/abcd";
   expect_refused(run_cli("run " + sc + " -o " + deep), "characters long");
   EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+TEST(Hostile, AnalyzeAndRenderWriteUnderOutNotBesideTheirInput) {
+  // An input may sit in the repository (scenarios/aggregates/*.h5): without
+  // -o the outputs go to out/<command>/<stem> of the working folder.
+  const std::string dir = temp_dir("default_out");
+  fs::create_directories(dir + "/inputs");
+  fs::copy_file(kAggregate, dir + "/inputs/agg.h5");
+  const std::string cd = "cd '" + dir + "' && '" RUBBLE_BINARY_DIR "/rubble' ";
+  ASSERT_EQ(std::system((cd + "analyze inputs/agg.h5 > analyze.log 2>&1").c_str()), 0)
+      << read_bytes(dir + "/analyze.log");
+  EXPECT_TRUE(fs::exists(dir + "/out/analyze/agg/summary.json"));
+  ASSERT_EQ(
+      std::system(
+          (cd + "render inputs/agg.h5 --layers stress0 --no-movie > render.log 2>&1").c_str()),
+      0)
+      << read_bytes(dir + "/render.log");
+  EXPECT_TRUE(fs::exists(dir + "/out/render/agg"));
+  std::vector<std::string> beside;
+  for (const auto& e : fs::directory_iterator(dir + "/inputs")) {
+    beside.push_back(e.path().filename().string());
+  }
+  EXPECT_EQ(beside, std::vector<std::string>{"agg.h5"});
 }
 
 TEST(Hostile, EveryFlagNumberIsValidated) {
