@@ -25,13 +25,6 @@ std::string fmt(const char* f, double a) {
   return buf;
 }
 
-const CaseResult* find(const std::vector<CaseResult>& cases, const std::string& key) {
-  for (const CaseResult& c : cases) {
-    if (c.spec.key == key && c.ran) return &c;
-  }
-  return nullptr;
-}
-
 render::LayerInputs frame_inputs(const CaseResult& c, const RecordReader& rec, int k, FrameBuf& b) {
   b.f = rec.frame(k);
   const RecordStatic& st = rec.statics();
@@ -102,16 +95,6 @@ std::string chain_share(const FrameMetrics& m) {
   if (m.moving_response == 0) return "no movers";
   return fmt("%.0f%%", 100.0 * m.moving_chain / m.moving_response) + " on chains (chance " +
          fmt("%.0f%%", 100.0 * m.moving_chain_chance / m.moving_response) + ")";
-}
-
-// Minimum of eta over the frames after the impact (NaN if none).
-double eta_min(const CaseResult& c) {
-  double m = NAN;
-  for (const FrameMetrics& f : c.metrics) {
-    if (f.tau <= 0 || std::isnan(f.eta)) continue;
-    m = std::isnan(m) ? f.eta : std::min(m, f.eta);
-  }
-  return m;
 }
 
 }  // namespace rubble::cli::reproduce::figures

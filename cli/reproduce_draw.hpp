@@ -22,8 +22,6 @@ inline constexpr render::Rgba kWhiteBg{1, 1, 1, 1};
 
 // printf-style formatting of one number.
 std::string fmt(const char* f, double a);
-// The case of that key if it ran, else nullptr.
-const CaseResult* find(const std::vector<CaseResult>& cases, const std::string& key);
 
 // One recorded frame with the layer inputs derived from it.
 struct FrameBuf {
@@ -47,8 +45,6 @@ render::Image draw_plot(render::Renderer& r, render::PlotSpec spec, const Figure
 // excluded) that are force-chain particles and the share chance gives at
 // the same distances from the impact (FrameMetrics).
 std::string chain_share(const FrameMetrics& m);
-// Minimum of eta over the frames after the impact (NaN if none).
-double eta_min(const CaseResult& c);
 
 // What every figure draws from: the renderer, the options, the cases (by
 // role) and the figures so far.

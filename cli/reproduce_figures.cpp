@@ -47,13 +47,13 @@ std::vector<Figure> draw_figures(const std::vector<CaseResult>& cases, const Cha
   FigureSet s(r, o, cases, chain);
   s.pw = o.width * 5 / 8;
   s.ph = o.height * 5 / 8;
-  s.u1 = find(cases, "bidisp_u1");
-  s.u10 = find(cases, "bidisp_u10");
-  s.u100 = find(cases, "bidisp_u100");
-  s.u1000 = find(cases, "bidisp_u1000");
-  s.ib = find(cases, "interior_b");
-  s.ic = find(cases, "interior_c");
-  s.id = find(cases, "interior_d");
+  s.u1 = find_ran(cases, "bidisp_u1");
+  s.u10 = find_ran(cases, "bidisp_u10");
+  s.u100 = find_ran(cases, "bidisp_u100");
+  s.u1000 = find_ran(cases, "bidisp_u1000");
+  s.ib = find_ran(cases, "interior_b");
+  s.ic = find_ran(cases, "interior_c");
+  s.id = find_ran(cases, "interior_d");
   s.magnitudes = {s.u1, s.u10, s.u100, s.u1000};
   s.mag_labels = {"u = 1", "u = 10", "u = 100", "u = 1000"};
 

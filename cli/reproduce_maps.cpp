@@ -263,7 +263,7 @@ void fig_composites(FigureSet& set) {
       {"boulder_u021", "fig9_boulder.png", "Boulder impact (40 m), u = 0.21", 1.37e-3, 4.38e-3},
       {"powerlaw_u464", "fig10_powerlaw.png", "Power-law aggregate, u = 4.64", 8.0e-4, 2.67e-3}};
   for (const auto& cs : composites) {
-    const CaseResult* c = find(cases, cs.key);
+    const CaseResult* c = find_ran(cases, cs.key);
     if (!c) continue;
     const RecordReader rec(c->record);
     render::LayerOptions opt;

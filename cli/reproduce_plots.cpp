@@ -151,7 +151,7 @@ void fig_uw_eta(FigureSet& set) {
       pe.series.push_back(sv);
       ru += std::string(ru.empty() ? "" : ", ") + mag_labels[q] + ": " + fmt("%.0f", peak);
       re += std::string(re.empty() ? "" : ", ") + mag_labels[q] + ": " +
-            fmt("%.0f%%", 100 * eta_min(*c));
+            fmt("%.0f%%", 100 * eta_minimum(c));
     }
     if (!pu.series.empty()) {
       save(draw_plot(r, pu, o), o, "fig6a_uw.png");
