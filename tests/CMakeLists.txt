@@ -26,6 +26,7 @@ function(rubble_test name)
     PROPERTIES LABELS "${labels}" ENVIRONMENT "GOMP_SPINCOUNT=10000")
 endfunction()
 rubble_test(test_world)
+rubble_test(test_contact)
 # The reference scenarios' state hashes, pinned (1 and 2 threads, resumed runs).
 rubble_test(test_determinism LIBS HDF5::HDF5)
 rubble_test(test_energy)
@@ -69,7 +70,8 @@ rubble_test(test_stability_soak LABELS stability)
 rubble_test(test_reproduce LIBS rubble_render HDF5::HDF5)
 target_sources(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli/reproduce_cases.cpp
   ${CMAKE_SOURCE_DIR}/cli/reproduce_chain1d.cpp ${CMAKE_SOURCE_DIR}/cli/reproduce_figures.cpp
-  ${CMAKE_SOURCE_DIR}/cli/reproduce_realizations.cpp
+  ${CMAKE_SOURCE_DIR}/cli/reproduce_draw.cpp ${CMAKE_SOURCE_DIR}/cli/reproduce_maps.cpp
+  ${CMAKE_SOURCE_DIR}/cli/reproduce_plots.cpp ${CMAKE_SOURCE_DIR}/cli/reproduce_realizations.cpp
   ${CMAKE_SOURCE_DIR}/cli/record_render.cpp ${CMAKE_SOURCE_DIR}/cli/progress.cpp)
 target_include_directories(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli)
 add_dependencies(test_reproduce rubble)
@@ -83,6 +85,7 @@ rubble_test(test_formation)
 rubble_test(test_renumber)
 add_dependencies(test_renumber rubble)
 rubble_test(test_scenario)
+rubble_test(test_scenario_refusals)
 rubble_test(test_hostile LIBS HDF5::HDF5)
 add_dependencies(test_hostile rubble)
 # Every `#pragma omp simd` loop of the hot kernels must be vectorised by the
@@ -92,7 +95,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release"
    AND NOT RUBBLE_SANITIZE)
   add_test(NAME hot_loops_vectorise
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_hot_loops_vectorise.sh ${CMAKE_BINARY_DIR}
-      ${CMAKE_SOURCE_DIR} engine/src/contact_kernel.cpp engine/src/gravity/gravity_tree.cpp
+      ${CMAKE_SOURCE_DIR} engine/src/contact_kernel.cpp engine/src/gravity/gravity_tree_walk.cpp
       engine/src/gravity/gravity_direct.cpp)
   set_tests_properties(hot_loops_vectorise PROPERTIES LABELS unit)
 endif()
