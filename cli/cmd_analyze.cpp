@@ -21,6 +21,7 @@
 #include "record_render.hpp"
 #include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/record.hpp"
 #include "rubble/units.hpp"
 #include "validate.hpp"
@@ -273,6 +274,7 @@ std::string run_analyze(const Options& opt) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) throw Error(out.string() + ": cannot create folder: " + ec.message());
+  const FolderLock lock(out.string());  // one writer per folder
 
   // Pre-impact structure.
   StructureOptions so;

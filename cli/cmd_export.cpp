@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/record.hpp"
 
 namespace rubble::cli {
@@ -96,6 +97,7 @@ void run_export(const ExportOptions& o) {
     throw Error("--format " + o.format + ": expected lammps-dump or xyz");
   }
   if (o.every < 1) throw Error("--every " + std::to_string(o.every) + ": must be >= 1");
+  const FolderLock lock = lock_folder_of(o.out);  // one writer per folder
   std::error_code ec;
   if (!o.force && std::filesystem::exists(o.out, ec)) {
     throw Error(o.out + ": exists (use --force to replace it)");

@@ -9,6 +9,7 @@
 #include "rubble/aggregate.hpp"
 #include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/record.hpp"
 #include "rubble/runner.hpp"
 #include "validate.hpp"
@@ -93,6 +94,8 @@ void add_form_command(CLI::App& app) {
     if (opt->scenario.empty() == opt->renumber.empty()) {
       throw Error("form: give a scenario to form an aggregate, or --renumber AGGREGATE.h5");
     }
+    // One writer per folder, locked before the output is looked at.
+    const FolderLock lock = lock_folder_of(opt->out);
     if (std::filesystem::exists(opt->out) && !opt->force) {
       throw Error(opt->out + ": exists; pass --force to replace it");
     }

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "record_render.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/render/layers.hpp"
 #include "validate.hpp"
 
@@ -65,7 +66,7 @@ void add_render_command(CLI::App& app) {
   struct Options {
     std::string record, out, layers = "stress0,speed", frames, size = "1920x1080", name = "frames";
     std::vector<double> taus;
-    bool no_movie = false, no_png = false;
+    bool no_movie = false, no_png = false, force = false;
     int fps = 30, png_every = 1;
     double u_threshold = 0.01;
   };
@@ -89,6 +90,7 @@ void add_render_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-movie", opt->no_movie, "Write PNG frames only");
   cmd->add_flag("--no-png", opt->no_png, "Write the movie only");
+  cmd->add_flag("--force", opt->force, "Replace existing PNGs and movie of the same name");
   cmd->callback([opt] {
     RenderJob job;
     job.name = opt->name;
@@ -100,6 +102,7 @@ void add_render_command(CLI::App& app) {
     job.png = !opt->no_png;
     job.fps = opt->fps;
     job.u_threshold = opt->u_threshold;
+    job.overwrite = opt->force;
     if (std::sscanf(opt->size.c_str(), "%dx%d", &job.width, &job.height) != 2) {
       throw Error("--size " + opt->size + ": expected WxH, e.g. 1920x1080");
     }
@@ -109,8 +112,12 @@ void add_render_command(CLI::App& app) {
     if (!std::filesystem::exists(opt->record)) throw Error(opt->record + ": no such file");
     const std::string dir =
         opt->out.empty() ? std::filesystem::path(opt->record).parent_path().string() : opt->out;
-    const RenderOutputs o =
-        render_record_with_progress("render", opt->record, job, dir.empty() ? "." : dir);
+    const std::string out_dir = dir.empty() ? "." : dir;
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) throw Error(out_dir + ": cannot create output folder: " + ec.message());
+    const FolderLock lock(out_dir);  // one writer per folder
+    const RenderOutputs o = render_record_with_progress("render", opt->record, job, out_dir);
     if (!o.pngs.empty())
       std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
     if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "reproduce.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/runner.hpp"
 #include "validate.hpp"
 
@@ -274,6 +275,8 @@ void run_reproduce(const Options& opt) {
   if (ec) throw Error(out.string() + ": cannot create output folder: " + ec.message());
   fs::create_directories(work, ec);
   if (ec) throw Error(work.string() + ": cannot create work folder: " + ec.message());
+  // One writer per folder (the runs lock their own folders under work/).
+  const FolderLock out_lock(out.string()), work_lock(work.string());
   const Log log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
 
   CaseOptions co;

@@ -13,6 +13,7 @@
 #include "progress.hpp"
 #include "record_render.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/runner.hpp"
 #include "validate.hpp"
 
@@ -111,7 +112,8 @@ void print_outputs(const RenderOutputs& o) {
 // the other renders go on; finish() reports it and fails the command.
 class LiveRenders {
  public:
-  LiveRenders(const Scenario& sc, std::string dir) : sc_(sc), dir_(std::move(dir)) {}
+  LiveRenders(const Scenario& sc, std::string dir, bool force)
+      : sc_(sc), dir_(std::move(dir)), force_(force) {}
 
   std::function<void(const RunPlan&, const World&, const RecordFrame&)> callback() {
     return [this](const RunPlan& plan, const World& w, const RecordFrame& f) { add(plan, w, f); };
@@ -138,8 +140,10 @@ class LiveRenders {
     if (index_ == 0) {
       for (const RenderSpec& r : sc_.renders) {
         try {
-          renders_.push_back(std::make_unique<FrameRender>(
-              render_job_of(r), render_source_of(plan, w, sc_), f, dir_));
+          RenderJob job = render_job_of(r);
+          job.overwrite = force_;
+          renders_.push_back(
+              std::make_unique<FrameRender>(job, render_source_of(plan, w, sc_), f, dir_));
         } catch (const std::exception& e) {
           errors_ +=
               std::string(errors_.empty() ? "" : "\n") + "render " + r.name + ": " + e.what();
@@ -162,6 +166,7 @@ class LiveRenders {
 
   const Scenario& sc_;
   std::string dir_;
+  bool force_ = false;
   std::vector<std::unique_ptr<FrameRender>> renders_;
   std::string errors_;
   int index_ = 0;
@@ -172,11 +177,11 @@ class LiveRenders {
 void add_run_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "Run a scenario: impact, record (HDF5) and renders");
   struct Options {
-    std::string scenario, out, resume;
+    std::string scenario, out, resume, from;
     std::vector<std::string> sets;
     bool force = false, hash = false, explain = false, no_render = false;
     int threads = 0;
-    std::int64_t max_steps = -1;
+    std::int64_t max_steps = -1, frame = -1;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("scenario", opt->scenario, "Scenario file (.toml)")->required();
@@ -189,6 +194,12 @@ void add_run_command(CLI::App& app) {
                   "Worker threads (default: the scenario's, or all cores)")
       ->check(integer_in(0, kMaxThreads));
   cmd->add_option("--resume", opt->resume, "Continue RECORD.h5 from its last checkpoint");
+  cmd->add_option("--from", opt->from,
+                  "Start a new run (in its own -o folder) from frame --frame of this record");
+  cmd->add_option("--frame", opt->frame,
+                  "With --from: the frame to start from (one the record keeps the state of: "
+                  "[output] checkpoint_frames, or its last)")
+      ->check(integer_in(0, 1'000'000'000));
   cmd->add_flag("--hash", opt->hash,
                 "Print 'state-hash <hex>' of the final state as the last line");
   cmd->add_flag("--explain", opt->explain, "Print what would run, without running");
@@ -207,6 +218,11 @@ void add_run_command(CLI::App& app) {
     ro.overwrite = opt->force;
     ro.threads = opt->threads;
     ro.resume = opt->resume;
+    ro.from_record = opt->from;
+    ro.from_frame = opt->frame;
+    if (!opt->from.empty() && opt->frame < 0) {
+      throw Error("--from " + opt->from + ": give the frame to start from with --frame K");
+    }
     ro.max_steps = opt->max_steps;
     ro.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
     std::unique_ptr<Progress> progress;
@@ -219,9 +235,10 @@ void add_run_command(CLI::App& app) {
     // A resumed or shortened run renders from the record afterwards (or not
     // at all), as the frames before the resume are not stepped again.
     const bool render = !opt->no_render && !sc.renders.empty();
-    const bool live = render && opt->resume.empty() && opt->max_steps < 0;
+    const bool live = render && opt->resume.empty() && opt->from.empty() && opt->max_steps < 0;
     LiveRenders renders(
-        sc, opt->out.empty() ? (std::filesystem::path("out") / sc.name).string() : opt->out);
+        sc, opt->out.empty() ? (std::filesystem::path("out") / sc.name).string() : opt->out,
+        opt->force);
     if (live) ro.on_frame = renders.callback();
     const RunResult res = run_scenario(sc, ro);
     if (progress) progress->finish(res.steps, static_cast<double>(res.steps) * res.plan.dt);
@@ -234,9 +251,13 @@ void add_run_command(CLI::App& app) {
       renders.finish();
     } else if (finished && render) {
       const std::string dir = std::filesystem::path(res.record_path).parent_path().string();
+      const FolderLock lock(dir.empty() ? "." : dir);
       for (const RenderSpec& r : sc.renders) {
-        print_outputs(render_record_with_progress("render " + r.name, res.record_path,
-                                                  render_job_of(r), dir));
+        // A resumed run's renders are its own outputs (none were drawn while
+        // it stepped): replaced; a fresh run replaces only with --force.
+        RenderJob job = render_job_of(r);
+        job.overwrite = opt->force || !opt->resume.empty();
+        print_outputs(render_record_with_progress("render " + r.name, res.record_path, job, dir));
       }
     }
     if (opt->hash) std::printf("state-hash %016" PRIx64 "\n", res.state_hash);

@@ -1,19 +1,17 @@
 // cmd_sweep.cpp — `rubble sweep SWEEP.toml -o DIR [--jobs J] [--force]`:
 // ensembles and parameter sweeps (scenarios/README.md "Sweep files"), on
 // local worker processes or, under `mpirun -n K`, over K ranks.
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <toml++/toml.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "sweep.hpp"
 
 namespace rubble::cli {
@@ -34,13 +32,26 @@ void write_text(const fs::path& p, const std::string& text) {
   if (!f) throw Error(p.string() + ": cannot write");
 }
 
-// The output folder: new, this sweep's (resumed), or refused. Returns the
-// lock's descriptor (held until exit: one coordinator per folder).
-int prepare_folder(const Sweep& sw, const fs::path& dir, bool force) {
+// Whether the folder holds anything besides its lock file.
+bool holds_files(const fs::path& dir) {
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().filename() != ".rubble.lock") return true;
+  }
+  return false;
+}
+
+// The output folder: new, this sweep's (resumed), or refused. Returns its
+// lock (held until exit: one coordinator per folder), taken before
+// anything in it is looked at or removed.
+FolderLock prepare_folder(const Sweep& sw, const fs::path& dir, bool force) {
   const fs::path manifest = dir / "manifest.toml";
   std::error_code ec;
   if (fs::exists(dir) && !fs::is_directory(dir)) throw Error(dir.string() + ": not a folder");
-  const bool used = fs::exists(dir) && !fs::is_empty(dir, ec);
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir.string() + ": cannot create output folder: " + ec.message());
+  FolderLock lock(dir.string());
+  const bool used = holds_files(dir);
   if (used && fs::exists(manifest)) {
     std::string theirs;
     try {
@@ -65,15 +76,11 @@ int prepare_folder(const Sweep& sw, const fs::path& dir, bool force) {
   }
   fs::create_directories(dir / "cases", ec);
   if (ec) throw Error(dir.string() + ": cannot create output folder: " + ec.message());
-  const int fd = ::open((dir / ".lock").c_str(), O_WRONLY | O_CREAT, 0644);
-  if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
-    throw Error(dir.string() + ": another sweep is writing into this folder");
-  }
   write_text(dir / "sweep.toml", sw.text);
   write_text(manifest, "name = \"" + sw.name + "\"\nfingerprint = \"" + sw.fingerprint +
                            "\"\ncases = " + std::to_string(sw.cases.size()) +
                            "\nformations = " + std::to_string(sw.formations.size()) + "\n");
-  return fd;
+  return lock;
 }
 
 void list_cases(const Sweep& sw) {
@@ -112,7 +119,7 @@ void run_sweep(const Options& opt) {
   std::string error;
   Sweep sw;
   fs::path dir;
-  int lock = -1;
+  std::optional<FolderLock> lock;
   try {
     sw = load_sweep(opt.sweep);
     dir = fs::absolute(opt.out.empty() ? fs::path("out") / sw.name : fs::path(opt.out));
@@ -123,7 +130,7 @@ void run_sweep(const Options& opt) {
       if (root) list_cases(sw);
       return;
     }
-    if (root) lock = prepare_folder(sw, dir, opt.force);
+    if (root) lock.emplace(prepare_folder(sw, dir, opt.force));
   } catch (const Error& e) {
     error = e.what();
   }
@@ -145,7 +152,7 @@ void run_sweep(const Options& opt) {
   }
   const std::vector<sweep::TaskResult> results = sweep::run_all(sw, so);
   const int failed = sweep::write_summary(sw, so.dir, results, !opt.no_plots);
-  if (lock >= 0) ::close(lock);
+  lock.reset();
   std::printf("summary: %s\n", (dir / "summary.csv").c_str());
   std::printf("         %s\n", (dir / "summary.h5").c_str());
   std::printf("stats:   %s\n", (dir / "stats.csv").c_str());

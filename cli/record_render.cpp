@@ -163,6 +163,38 @@ struct FrameRender::Impl {
 
 static render::Scene scene_of(FrameRender::Impl& m, const RecordFrame& f);
 
+static std::string png_path(const FrameRender::Impl& m, std::size_t index) {
+  char name[64];
+  std::snprintf(name, sizeof name, "_%04zu.png", index);
+  return (fs::path(m.out_dir) / (m.job.name + name)).string();
+}
+
+// Every file the render would write is looked at before any is: an existing
+// one is only replaced when asked to (--force).
+static void refuse_existing(const FrameRender::Impl& m, const std::string& out_dir) {
+  std::vector<std::string> files;
+  if (m.job.movie) files.push_back((fs::path(out_dir) / (m.job.name + ".mp4")).string());
+  if (m.job.png) {
+    for (std::size_t k = 0; k < m.png.size(); ++k) {
+      if (m.png[k]) files.push_back(png_path(m, k));
+    }
+  }
+  std::error_code ec;
+  std::size_t existing = 0;
+  std::string first;
+  for (const std::string& f : files) {
+    if (fs::exists(f, ec)) {
+      if (existing++ == 0) first = f;
+    }
+  }
+  if (existing > 0) {
+    throw Error(first + ": exists" +
+                (existing > 1 ? " (and " + std::to_string(existing - 1) + " more of this render)"
+                              : std::string()) +
+                "; pass --force to replace it, or choose another --out or --name");
+  }
+}
+
 FrameRender::FrameRender(const RenderJob& job, RenderSource source, const RecordFrame& f0,
                          const std::string& out_dir)
     : impl_(std::make_unique<Impl>()) {
@@ -172,6 +204,7 @@ FrameRender::FrameRender(const RenderJob& job, RenderSource source, const Record
   m.out_dir = out_dir;
   m.png = png_frames(m.src, job);
   std::error_code ec;
+  if (!job.overwrite) refuse_existing(m, out_dir);
   fs::create_directories(out_dir, ec);
   if (ec) throw Error(out_dir + ": cannot create output folder: " + ec.message());
   // The pipeline (GL context, shaders, encoder) starts on its own thread
@@ -270,9 +303,7 @@ void FrameRender::add(int index, const RecordFrame& f) {
   std::string png;
   const auto k = static_cast<std::size_t>(index);
   if (k < m.png.size() && m.png[k]) {
-    char name[64];
-    std::snprintf(name, sizeof name, "_%04d.png", index);
-    png = (fs::path(m.out_dir) / (m.job.name + name)).string();
+    png = png_path(m, k);
     m.out.pngs.push_back(png);
   }
   m.pipeline->submit(std::move(scene), png, m.job.movie);

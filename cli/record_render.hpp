@@ -48,6 +48,9 @@ struct RenderJob {
   int width = 1920, height = 1080, fps = 30;
   double u_threshold = 0.01;  // speed layer threshold (v0 units)
   double stress0_weak = 0, stress0_strong = -100;
+  // Replace existing NAME_NNNN.png / NAME.mp4; else FrameRender refuses,
+  // naming the first, before it writes anything.
+  bool overwrite = false;
 };
 
 // The job a scenario's [[render]] table asks for.

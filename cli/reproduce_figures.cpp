@@ -282,6 +282,7 @@ std::vector<Figure> draw_figures(const std::vector<CaseResult>& cases, const Cha
     job.height = 540;
     job.fps = 15;
     job.u_threshold = 0.01;
+    job.overwrite = true;  // reproduce rewrites its own figures
     const RenderOutputs mo = render_record(u10->record, job, o.out_dir);
     if (o.log) o.log("  wrote bidisp_u10.mp4 (" + std::to_string(mo.frames) + " frames)");
     figs.push_back({"bidisp_u10.mp4", "Movie of the u = 10 surface impact",

@@ -48,7 +48,8 @@ add_library(rubble_io STATIC
   src/io/record_writer.cpp
   src/io/record_resume.cpp
   src/io/record_reader.cpp
-  src/io/xdmf.cpp)
+  src/io/xdmf.cpp
+  src/io/folder_lock.cpp)
 target_include_directories(rubble_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

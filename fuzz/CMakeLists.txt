@@ -30,20 +30,19 @@ target_link_libraries(fuzz_make_seeds PRIVATE rubble_engine rubble_options)
 target_link_options(fuzz_make_seeds PRIVATE -fsanitize=address,undefined)
 set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 
-# The command line (needs the renderer: configure without RUBBLE_ENGINE_ONLY).
-if(TARGET rubble_render)
-  find_package(CLI11 CONFIG QUIET)
-  set(cli_dir ${CMAKE_SOURCE_DIR}/cli)
-  add_executable(fuzz_cli fuzz_cli.cpp ${cli_dir}/cmd_run.cpp ${cli_dir}/cmd_collide.cpp
-    ${cli_dir}/cmd_form.cpp ${cli_dir}/cmd_render.cpp ${cli_dir}/cmd_analyze.cpp
-    ${cli_dir}/cmd_bench.cpp ${cli_dir}/bench_gravity.cpp ${cli_dir}/bench_accuracy.cpp
-    ${cli_dir}/bench_step.cpp ${cli_dir}/bench_lammps.cpp ${cli_dir}/cmd_reproduce.cpp
-    ${cli_dir}/reproduce_cases.cpp ${cli_dir}/reproduce_chain1d.cpp
-    ${cli_dir}/reproduce_figures.cpp ${cli_dir}/progress.cpp ${cli_dir}/record_render.cpp)
-  target_include_directories(fuzz_cli PRIVATE ${cli_dir} ${CMAKE_SOURCE_DIR}/engine/src)
-  target_compile_definitions(fuzz_cli PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
-  target_link_libraries(fuzz_cli PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11
-    HDF5::HDF5 rubble_gravity_baseline)
+# The command line (needs the renderer: configure without RUBBLE_ENGINE_ONLY):
+# the `rubble` program's own sources, libraries and definitions, with this
+# target's LLVMFuzzerTestOneInput instead of main.cpp.
+if(TARGET rubble)
+  get_target_property(cli_sources rubble SOURCES)
+  get_target_property(cli_libs rubble LINK_LIBRARIES)
+  get_target_property(cli_defs rubble COMPILE_DEFINITIONS)
+  list(FILTER cli_sources EXCLUDE REGEX "main\\.cpp$")
+  list(TRANSFORM cli_sources PREPEND ${CMAKE_SOURCE_DIR}/cli/)
+  add_executable(fuzz_cli fuzz_cli.cpp ${cli_sources})
+  target_include_directories(fuzz_cli PRIVATE ${CMAKE_SOURCE_DIR}/cli ${CMAKE_SOURCE_DIR}/engine/src)
+  target_compile_definitions(fuzz_cli PRIVATE ${cli_defs})
+  target_link_libraries(fuzz_cli PRIVATE ${cli_libs})
   target_link_options(fuzz_cli PRIVATE -fsanitize=fuzzer)
   set_target_properties(fuzz_cli PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 endif()

@@ -49,6 +49,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   rubble::cli::add_analyze_command(app);
   rubble::cli::add_bench_command(app);
   rubble::cli::add_reproduce_command(app);
+  rubble::cli::add_sweep_command(app);
+  rubble::cli::add_export_command(app);
   silence(app);
   // CLI11 takes the arguments in reverse order.
   std::vector<std::string> rev(args.rbegin(), args.rend());

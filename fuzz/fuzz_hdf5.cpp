@@ -1,6 +1,6 @@
 // fuzz_hdf5.cpp — libFuzzer target for the HDF5 loaders: RecordReader (meta,
-// statics, frames, checkpoint) and load_checkpoint, on the input written to
-// a temporary file.
+// statics, frames, checkpoint, frame checkpoints) and load_checkpoint, on the
+// input written to a temporary file.
 //
 // Contract under test (rubble/record.hpp): a damaged, truncated or foreign
 // file throws rubble::Error naming the file; it never crashes, reads out of
@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
@@ -57,6 +58,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (frames > 0) (void)r.frame(frames - 1);
     if (r.has_checkpoint()) {
       rubble::World w = r.load_checkpoint(1);
+      exercise(w);
+    }
+    // Frame checkpoints (/checkpoints, rubble run --from).
+    const std::vector<int> kept = r.restart_frames();
+    for (std::size_t k = 0; k < kept.size() && k < 2; ++k) {
+      rubble::World w = r.load_frame_state(kept[k], 1);
       exercise(w);
     }
   } catch (const rubble::Error&) {

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
     const std::vector<std::int32_t> coordination{2, 2, 2, 0};
     for (int k = 0; k < 2; ++k) {
       writer.append_frame(w, &stress, &coordination);
+      if (k == 0) writer.write_frame_checkpoint(w);  // /checkpoints/frame_0
       w.step();
     }
     writer.write_checkpoint(w);

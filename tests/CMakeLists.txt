@@ -79,6 +79,12 @@ add_dependencies(test_renumber rubble)
 rubble_test(test_scenario)
 rubble_test(test_hostile LIBS HDF5::HDF5)
 add_dependencies(test_hostile rubble)
+# Restarts from a recorded frame; one writer per folder for every command,
+# renders that do not overwrite unasked.
+rubble_test(test_restart)
+add_dependencies(test_restart rubble)
+rubble_test(test_writers)
+add_dependencies(test_writers rubble)
 # Every `#pragma omp simd` loop of the hot kernels must be vectorised by the
 # compiler (a scalar fallback keeps the results and loses 2-3x, silently):
 # GCC's vectoriser report on the release flags, see the script.

@@ -1,6 +1,7 @@
 // record_check.cpp — the kill campaign's reader: opens a record (finished
 // or .partial) the way `rubble analyze` and `render` do, reads every
-// frame and loads the checkpoint.
+// frame, loads the state of every restartable frame (rubble run --from) and
+// the checkpoint.
 //
 // Exit status: 0 readable with a checkpoint, 3 readable without one (a run
 // killed before its first checkpoint), 1 unreadable (message on stderr).
@@ -22,6 +23,13 @@ int main(int argc, char** argv) {
       if (f.step != steps[static_cast<std::size_t>(k)] || (k > 0 && f.step <= steps[k - 1])) {
         std::fprintf(stderr, "%s: frame %d has step %lld out of order\n", argv[1], k,
                      static_cast<long long>(f.step));
+        return 1;
+      }
+    }
+    for (const int k : r.restart_frames()) {
+      const rubble::World fw = r.load_frame_state(k, 1);
+      if (fw.step_count() != steps[static_cast<std::size_t>(k)]) {
+        std::fprintf(stderr, "%s: the state of frame %d is not at its step\n", argv[1], k);
         return 1;
       }
     }

@@ -102,6 +102,13 @@ class RecordWriter {
   // failure (no checkpoint, damaged file, hash mismatch) leaves it as it
   // was, and a finished <path> stays until close() replaces it.
   static RecordWriter resume(const std::string& path);
+  // A new record at `path` continuing `source` from its frame `frame` (one
+  // of RecordReader::restart_frames()): the source's metadata, statics and
+  // frames 0..frame are copied, the source is only read. Refuses like the
+  // constructor if <path> or <path>.partial exists and !overwrite.
+  // checkpoint_world() gives the world at that frame.
+  static RecordWriter restart(const std::string& source, int frame, const std::string& path,
+                              bool overwrite);
   // The world stored in this record's /checkpoint (threads > 0 overrides
   // the stored thread count).
   World checkpoint_world(int threads) const;
@@ -115,6 +122,10 @@ class RecordWriter {
   // (<stem>.checkpoint.h5, replaced whole by a rename); close() puts the
   // last one into the finished record as /checkpoint.
   void write_checkpoint(const World& world);
+  // Keeps the full state of the frame just appended (the world must not have
+  // stepped since): `rubble run --from RECORD --frame K` restarts from it.
+  // Its own file until close() stores it as /checkpoints/frame_K.
+  void write_frame_checkpoint(const World& world);
   // Flushes, closes and renames <path>.partial to <path>.
   void close();
   int frames_written() const;
@@ -149,6 +160,13 @@ class RecordReader {
   // stored with it (threads > 0 overrides the thread count). Throws if there
   // is none.
   World load_checkpoint(int threads) const;
+  // Frames whose full state the record keeps, ascending: those of [output]
+  // checkpoint_frames, and the last frame when the final checkpoint was
+  // taken at it. A run restarts bit for bit from any of them.
+  std::vector<int> restart_frames() const;
+  // The world at frame k (threads > 0 overrides the stored thread count).
+  // Throws rubble::Error if frame k is not one of restart_frames().
+  World load_frame_state(int k, int threads) const;
   const std::string& path() const;
 
  private:

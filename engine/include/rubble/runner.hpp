@@ -21,10 +21,15 @@ inline constexpr int kMaxThreads = 256;
 inline constexpr std::int64_t kMaxRunSteps = 1'000'000'000'000;
 
 struct RunOptions {
-  std::string out_dir;          // writes out_dir/record.h5 and out_dir/record.xmf
-  bool overwrite = false;       // replace an existing record
-  int threads = 0;              // 0: the scenario's, else all cores
-  std::string resume;           // continue this record from its last checkpoint
+  std::string out_dir;     // writes out_dir/record.h5 and out_dir/record.xmf
+  bool overwrite = false;  // replace an existing record
+  int threads = 0;         // 0: the scenario's, else all cores
+  std::string resume;      // continue this record from its last checkpoint
+  // Start a new run (into out_dir, never the source's folder) from the full
+  // state of frame from_frame of this record: the frames after it repeat
+  // the source's bit for bit under the same scenario (physics keys equal).
+  std::string from_record;
+  std::int64_t from_frame = -1;
   std::int64_t max_steps = -1;  // stop early after this many steps (testing), -1 = all
   // Called after every run of at most 100 steps (and at each output frame
   // and checkpoint) with (step, total, simulated s); the caller rate-limits.

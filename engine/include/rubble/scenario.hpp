@@ -92,6 +92,9 @@ struct RunSpec {
 struct OutputSpec {
   int every_steps = 50;            // frame cadence (steps)
   int checkpoint_every_steps = 0;  // 0 = only at the end
+  // Frames (indices) whose full state the record keeps, so that
+  // `rubble run --from RECORD --frame K` restarts there (hdf5-schema.md).
+  std::vector<std::int64_t> checkpoint_frames;
   bool contacts = true, stress = true, coordination = true;
 };
 

@@ -10,6 +10,7 @@
 // not stored: its pair list is a deterministic function of positions and
 // radii and is rebuilt on the first step, and candidate pairs are only a
 // superset filter for the narrow phase.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <span>
@@ -131,6 +132,44 @@ std::string checkpoint_sidecar(const std::string& record_path) {
   std::string base = record_path;
   if (base.size() > ext.size() && base.ends_with(ext)) base.resize(base.size() - ext.size());
   return base + ".checkpoint.h5";
+}
+
+std::string frame_checkpoint_sidecar(const std::string& record_path, std::int64_t frame) {
+  const std::string c = checkpoint_sidecar(record_path);
+  const std::string tail = ".checkpoint.h5";
+  return c.substr(0, c.size() - tail.size()) + ".frame-" + std::to_string(frame) + tail;
+}
+
+std::vector<std::int64_t> frame_checkpoint_sidecars(const std::string& record_path) {
+  namespace fs = std::filesystem;
+  const std::string probe = fs::path(frame_checkpoint_sidecar(record_path, 0)).filename().string();
+  const std::string head = probe.substr(0, probe.size() - std::string("0.checkpoint.h5").size());
+  const std::string tail = ".checkpoint.h5";
+  fs::path dir = fs::path(record_path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::vector<std::int64_t> out;
+  std::error_code ec;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= head.size() + tail.size() || !name.starts_with(head) ||
+        !name.ends_with(tail)) {
+      continue;
+    }
+    const std::string digits = name.substr(head.size(), name.size() - head.size() - tail.size());
+    if (digits.size() > 12 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    out.push_back(std::stoll(digits));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string frame_checkpoint_group(std::int64_t frame) {
+  return std::string(kFrameCheckpoints) + "/frame_" + std::to_string(frame);
+}
+
+std::int64_t checkpoint_step(hid_t file, const std::string& name, const h5::Where& w) {
+  h5::Id g = h5::open_group(file, name, w, kCheckpointHint);
+  return h5::read_attr_int(g, name, "step_count", w);
 }
 
 void write_checkpoint_file(const std::string& path, const World& world, std::int64_t frame_count) {

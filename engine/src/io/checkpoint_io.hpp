@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "io/h5.hpp"
 #include "rubble/world.hpp"
@@ -32,6 +33,20 @@ std::int64_t checkpoint_frame_count(hid_t file, const std::string& name, const h
 // rename: the record itself only ever grows (SWMR), and close() copies the
 // last checkpoint into the finished record.
 std::string checkpoint_sidecar(const std::string& record_path);
+
+// Frame checkpoints ([output] checkpoint_frames): the full state at frame K
+// of a running record in its own file ("DIR/record.h5" ->
+// "DIR/record.frame-K.checkpoint.h5", frame_count K + 1); close() copies
+// them into the finished record as /checkpoints/frame_K, listed in the
+// dataset /checkpoints/frames.
+std::string frame_checkpoint_sidecar(const std::string& record_path, std::int64_t frame);
+// The frames of the frame checkpoint files beside a record, ascending.
+std::vector<std::int64_t> frame_checkpoint_sidecars(const std::string& record_path);
+inline constexpr const char* kFrameCheckpoints = "/checkpoints";
+std::string frame_checkpoint_group(std::int64_t frame);  // "/checkpoints/frame_K"
+
+// The step_count attribute of a checkpoint group.
+std::int64_t checkpoint_step(hid_t file, const std::string& name, const h5::Where& w);
 
 // Writes a checkpoint file (format "rubble-checkpoint", group /checkpoint
 // with frame_count) under "<path>.partial" and renames it over path, so a

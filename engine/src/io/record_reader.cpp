@@ -27,6 +27,11 @@ struct RecordReader::Impl {
   int frames = 0;
   bool checkpoint = false;
   std::string sidecar;  // the checkpoint's own file, if it is not in the record
+  // Frame checkpoints: groups /checkpoints/frame_K, or (a running record)
+  // files beside it named after `base`, the record's final path.
+  std::vector<std::int64_t> frame_checkpoints;
+  std::string base;
+  bool frame_checkpoint_files = false;
 
   // Open frame datasets, kept for reading frame after frame.
   h5::Id time, step;
@@ -179,6 +184,19 @@ RecordReader::RecordReader(const std::string& path) : impl_(std::make_unique<Imp
       r.sidecar = sidecar;
     }
   }
+  const std::string list = std::string(io::kFrameCheckpoints) + "/frames";
+  r.base = path.ends_with(suffix) ? path.substr(0, path.size() - suffix.size()) : path;
+  if (h5::exists(f, list)) {
+    h5::Id d = h5::open_dataset(f, list, w, io::kRecordHint);
+    const std::vector<hsize_t> dims = h5::shape(d);
+    if (dims.size() != 1 || dims[0] > static_cast<hsize_t>(r.frames)) {
+      h5::fail(w, list + " lists more frame checkpoints than the record has frames (damaged?)");
+    }
+    r.frame_checkpoints = h5::read_array<std::int64_t>(f, list, -1, w, io::kRecordHint);
+  } else if (path.ends_with(suffix)) {
+    r.frame_checkpoints = io::frame_checkpoint_sidecars(r.base);
+    r.frame_checkpoint_files = true;
+  }
 }
 
 RecordReader::~RecordReader() = default;
@@ -252,6 +270,57 @@ std::vector<std::int64_t> RecordReader::steps() const {
   std::vector<std::int64_t> s(static_cast<std::size_t>(r.frames));
   h5::read_rows(r.step, H5T_NATIVE_INT64, 0, s.size(), s.data(), "/frames/step", r.w);
   return s;
+}
+
+std::vector<int> RecordReader::restart_frames() const {
+  const Impl& r = *impl_;
+  std::vector<int> out;
+  for (const std::int64_t k : r.frame_checkpoints) {
+    if (k >= 0 && k < r.frames) out.push_back(static_cast<int>(k));
+  }
+  // The final checkpoint is the state of the last frame when it was taken
+  // right after that frame (the end of a run).
+  if (r.checkpoint && r.frames > 0 && r.sidecar.empty()) {
+    const std::int64_t fc = io::checkpoint_frame_count(r.file, "/checkpoint", r.w);
+    std::int64_t last_step = 0;
+    h5::read_rows(r.step, H5T_NATIVE_INT64, static_cast<hsize_t>(r.frames - 1), 1, &last_step,
+                  "/frames/step", r.w);
+    if (fc == r.frames && io::checkpoint_step(r.file, "/checkpoint", r.w) == last_step) {
+      out.push_back(r.frames - 1);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+World RecordReader::load_frame_state(int k, int threads) const {
+  const Impl& r = *impl_;
+  const std::vector<int> ok = restart_frames();
+  if (!std::binary_search(ok.begin(), ok.end(), k)) {
+    h5::fail(r.w, "frame " + std::to_string(k) + " has no full state stored");
+  }
+  std::int64_t step = 0;
+  h5::read_rows(r.step, H5T_NATIVE_INT64, static_cast<hsize_t>(k), 1, &step, "/frames/step", r.w);
+  const auto check = [&](World w) {
+    if (w.step_count() != step) {
+      h5::fail(r.w, "the stored state of frame " + std::to_string(k) + " is at step " +
+                        std::to_string(w.step_count()) + ", the frame at step " +
+                        std::to_string(step) + " (damaged record?)");
+    }
+    return w;
+  };
+  if (std::find(r.frame_checkpoints.begin(), r.frame_checkpoints.end(), k) !=
+      r.frame_checkpoints.end()) {
+    if (r.frame_checkpoint_files) {
+      const std::string file = io::frame_checkpoint_sidecar(r.base, k);
+      const h5::Where fw = io::where(file);
+      h5::Id fh = h5::open_file(file, false, fw);
+      return check(io::read_checkpoint_group(fh, "/checkpoint", threads, fw));
+    }
+    return check(io::read_checkpoint_group(r.file, io::frame_checkpoint_group(k), threads, r.w));
+  }
+  return check(io::read_checkpoint_group(r.file, "/checkpoint", threads, r.w));
 }
 
 World RecordReader::load_checkpoint(int threads) const {

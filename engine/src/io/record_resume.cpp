@@ -10,6 +10,7 @@
 // it.
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "io/checkpoint_io.hpp"
@@ -73,6 +74,43 @@ void copy_frames(const RecordReader& src, RecordWriter::Impl& r, int count) {
     r.step.append(&f.step, 1, w);
   }
   r.frames = count;
+  if (count > 0) r.last_step = src.frame(count - 1).step;
+}
+
+// Creates `fresh` for r with the source's root attributes (then `extra`,
+// replacing any of the same name), statics and frames [0, count), switched
+// to SWMR writing.
+void build_copy(RecordWriter::Impl& r, const RecordReader& src, hid_t in, const h5::Where& sw,
+                const std::string& fresh, int count,
+                const std::vector<std::pair<std::string, std::string>>& extra) {
+  r.file = h5::create_file(fresh, r.w);
+  r.contact_mtype = h5::contact_packed_native_type();
+  r.fields = src.fields();
+  r.n = static_cast<int>(src.statics().radius.size());
+  copy_attrs(in, r.file, sw);
+  for (const auto& [name, value] : extra) {
+    if (h5::has_attr(r.file, name)) {
+      h5::check_status(H5Adelete(r.file, name.c_str()), r.w, "replace attribute " + name);
+    }
+    io::write_extra_attr(r.file, name, value, r.w);
+  }
+  {
+    // Rewritten rather than H5Ocopy'd: HDF5 1.10's object copy mishandles
+    // string attributes.
+    const RecordStatic& st = src.statics();
+    h5::Id g = h5::create_group(r.file, "/static", r.w);
+    h5::write_array<double>(r.file, "/static/radius", st.radius, r.w);
+    h5::write_array<double>(r.file, "/static/mass", st.mass, r.w);
+    h5::write_array<double>(r.file, "/static/inertia", st.inertia, r.w);
+    h5::write_array<std::int32_t>(r.file, "/static/material", st.material, r.w);
+    h5::write_unit(r.file, "/static/radius", "m", r.w);
+    h5::write_unit(r.file, "/static/mass", "kg", r.w);
+    h5::write_unit(r.file, "/static/inertia", "kg m^2", r.w);
+    h5::write_unit(r.file, "/static/material", "1", r.w);
+  }
+  io::create_frames(r);
+  copy_frames(src, r, count);
+  io::start_swmr(r);
 }
 
 }  // namespace
@@ -127,31 +165,29 @@ RecordWriter RecordWriter::resume(const std::string& given) {
   r.w = io::where(fresh);
   try {
     h5::Id in = h5::open_file(source, false, sw);
-    r.file = h5::create_file(fresh, r.w);
-    r.contact_mtype = h5::contact_packed_native_type();
-    r.fields = src.fields();
-    r.n = static_cast<int>(src.statics().radius.size());
-    copy_attrs(in, r.file, sw);
-    {
-      // Rewritten rather than H5Ocopy'd: HDF5 1.10's object copy mishandles
-      // string attributes.
-      const RecordStatic& st = src.statics();
-      h5::Id g = h5::create_group(r.file, "/static", r.w);
-      h5::write_array<double>(r.file, "/static/radius", st.radius, r.w);
-      h5::write_array<double>(r.file, "/static/mass", st.mass, r.w);
-      h5::write_array<double>(r.file, "/static/inertia", st.inertia, r.w);
-      h5::write_array<std::int32_t>(r.file, "/static/material", st.material, r.w);
-      h5::write_unit(r.file, "/static/radius", "m", r.w);
-      h5::write_unit(r.file, "/static/mass", "kg", r.w);
-      h5::write_unit(r.file, "/static/inertia", "kg m^2", r.w);
-      h5::write_unit(r.file, "/static/material", "1", r.w);
-    }
-    io::create_frames(r);
-    copy_frames(src, r, static_cast<int>(fc));
-    io::start_swmr(r);
+    build_copy(r, src, in, sw, fresh, static_cast<int>(fc), {});
     // A checkpoint stored inside the record (a finished one, or one written
     // before checkpoints had their own file) gets its own file now.
     if (!own_file) io::write_checkpoint_file(sidecar, world, fc);
+    // Frame checkpoints of the frames kept: an interrupted run's files stay,
+    // a finished record's groups get their files back (close() stores them
+    // again). Later frames are stepped again and write their own.
+    if (finished) {
+      if (h5::exists(in, std::string(io::kFrameCheckpoints) + "/frames")) {
+        const std::string list = std::string(io::kFrameCheckpoints) + "/frames";
+        for (const std::int64_t k :
+             h5::read_array<std::int64_t>(in, list, -1, sw, io::kRecordHint)) {
+          if (k < 0 || k >= fc) continue;
+          const World fw = io::read_checkpoint_group(in, io::frame_checkpoint_group(k), 1, sw);
+          io::write_checkpoint_file(io::frame_checkpoint_sidecar(path, k), fw, k + 1);
+          r.frame_checkpoints.push_back(k);
+        }
+      }
+    } else {
+      for (const std::int64_t k : io::frame_checkpoint_sidecars(path)) {
+        if (k < fc) r.frame_checkpoints.push_back(k);
+      }
+    }
   } catch (...) {
     r.close_datasets();
     r.file.reset();
@@ -166,6 +202,56 @@ RecordWriter RecordWriter::resume(const std::string& given) {
     h5::fail(io::where(r.partial), "cannot move the resumed record into place");
   }
   r.checkpointed = true;
+  r.w = io::where(path);
+  return RecordWriter(std::move(impl));
+}
+
+}  // namespace rubble
+
+namespace rubble {
+
+RecordWriter RecordWriter::restart(const std::string& source, int frame, const std::string& path,
+                                   bool overwrite) {
+  auto impl = std::make_unique<Impl>();
+  Impl& r = *impl;
+  r.path = path;
+  r.partial = path + ".partial";
+  r.w = io::where(path);
+  std::error_code ec;
+  if (!overwrite && fs::exists(path, ec)) {
+    h5::fail(r.w, "already exists; refusing to overwrite it (pass overwrite / --force)");
+  }
+  if (!overwrite && fs::exists(r.partial, ec)) {
+    h5::fail(r.w, r.partial + " exists (an interrupted run?); pass overwrite / --force");
+  }
+  const h5::Where sw = io::where(source);
+  const RecordReader src(source);
+  const World world = src.load_frame_state(frame, 1);
+  io::remove_leftovers(path);
+  const std::string fresh = r.partial + ".creating";
+  r.w = io::where(fresh);
+  try {
+    h5::Id in = h5::open_file(source, false, sw);
+    build_copy(r, src, in, sw, fresh, frame + 1,
+               {{std::string(io::kExtraPrefix) + "restart.from", source},
+                {std::string(io::kExtraPrefix) + "restart.frame", std::to_string(frame)}});
+    io::write_checkpoint_file(io::checkpoint_sidecar(path), world, frame + 1);
+    io::write_checkpoint_file(io::frame_checkpoint_sidecar(path, frame), world, frame + 1);
+  } catch (...) {
+    r.close_datasets();
+    r.file.reset();
+    fs::remove(fresh, ec);
+    throw;
+  }
+  fs::rename(fresh, r.partial, ec);
+  if (ec) {
+    r.close_datasets();
+    r.file.reset();
+    fs::remove(fresh, ec);
+    h5::fail(io::where(r.partial), "cannot move the new record into place");
+  }
+  r.checkpointed = true;
+  r.frame_checkpoints.push_back(frame);
   r.w = io::where(path);
   return RecordWriter(std::move(impl));
 }

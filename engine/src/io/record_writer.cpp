@@ -138,21 +138,20 @@ void io::start_swmr(RecordWriter::Impl& r) {
   r.open_frames_flushed();
 }
 
-namespace {
-
 // Leftovers of an earlier run of this record that a fresh one replaces:
-// its checkpoint file and the temporary files of a killed close() or
+// its checkpoint files and the temporary files of a killed close() or
 // resume.
-void remove_leftovers(const std::string& path) {
+void io::remove_leftovers(const std::string& path) {
   std::error_code ec;
   for (const std::string& p :
        {io::checkpoint_sidecar(path), io::checkpoint_sidecar(path) + ".partial", path + ".closing",
         path + ".partial.resume", path + ".partial.creating"}) {
     fs::remove(p, ec);
   }
+  for (const std::int64_t k : io::frame_checkpoint_sidecars(path)) {
+    fs::remove(io::frame_checkpoint_sidecar(path, k), ec);
+  }
 }
-
-}  // namespace
 
 RecordWriter::RecordWriter(const std::string& path, const RecordMeta& meta, const World& world,
                            FrameFields fields, bool overwrite)
@@ -185,7 +184,7 @@ RecordWriter::RecordWriter(const std::string& path, const RecordMeta& meta, cons
   try {
     // A checkpoint file without its record belongs to no run: removed
     // (refused above if its .partial still exists).
-    remove_leftovers(path);
+    io::remove_leftovers(path);
     // Built under a temporary name and renamed once it is a complete,
     // SWMR-flushed file: a kill during creation leaves no .partial that
     // is not a record (HDF5 writes the superblock only when it flushes).
@@ -291,7 +290,21 @@ void RecordWriter::append_frame(const World& world, const std::vector<double>* s
   r.step.append(&step, 1, w);
   r.flush();
   ++r.frames;
+  r.last_step = step;
   r.commit_frames();
+}
+
+void RecordWriter::write_frame_checkpoint(const World& world) {
+  Impl& r = *impl_;
+  if (r.closed) h5::fail(r.w, "write_frame_checkpoint after close()");
+  if (r.frames == 0 || world.step_count() != r.last_step || world.size() != r.n) {
+    h5::fail(r.w, "write_frame_checkpoint: the world is not the state of the last frame");
+  }
+  const std::int64_t k = r.frames - 1;
+  io::write_checkpoint_file(io::frame_checkpoint_sidecar(r.path, k), world, k + 1);
+  if (r.frame_checkpoints.empty() || r.frame_checkpoints.back() != k) {
+    r.frame_checkpoints.push_back(k);
+  }
 }
 
 void RecordWriter::write_checkpoint(const World& world) {
@@ -321,7 +334,7 @@ void RecordWriter::close() {
   h5::check_status(status, r.w, "close " + r.partial);
   std::error_code ec;
   const std::string sidecar = io::checkpoint_sidecar(r.path);
-  if (!r.checkpointed) {
+  if (!r.checkpointed && r.frame_checkpoints.empty()) {
     fs::rename(r.partial, r.path, ec);
     if (ec) h5::fail(r.w, "cannot rename " + r.partial + " into place: " + ec.message());
     return;
@@ -335,12 +348,24 @@ void RecordWriter::close() {
   try {
     // Written anew from the reloaded world (its stored hash verified):
     // H5Ocopy of a group with many string attributes crashes HDF5 1.10.
-    const h5::Where cw = io::where(sidecar);
-    h5::Id src = h5::open_file(sidecar, false, cw);
-    const std::int64_t fc = io::checkpoint_frame_count(src, "/checkpoint", cw);
-    const World world = io::read_checkpoint_group(src, "/checkpoint", 1, cw);
     h5::Id dst = h5::open_file(closing, true, r.w);
-    io::write_checkpoint_group(dst, "/checkpoint", world, fc, r.w);
+    const auto copy_in = [&](const std::string& file, const std::string& group) {
+      const h5::Where cw = io::where(file);
+      h5::Id src = h5::open_file(file, false, cw);
+      const std::int64_t fc = io::checkpoint_frame_count(src, "/checkpoint", cw);
+      const World world = io::read_checkpoint_group(src, "/checkpoint", 1, cw);
+      io::write_checkpoint_group(dst, group, world, fc, r.w);
+    };
+    if (r.checkpointed) copy_in(sidecar, "/checkpoint");
+    if (!r.frame_checkpoints.empty()) {
+      h5::Id g = h5::create_group(dst, io::kFrameCheckpoints, r.w);
+      for (const std::int64_t k : r.frame_checkpoints) {
+        copy_in(io::frame_checkpoint_sidecar(r.path, k), io::frame_checkpoint_group(k));
+      }
+      h5::write_array<std::int64_t>(dst, std::string(io::kFrameCheckpoints) + "/frames",
+                                    r.frame_checkpoints, r.w);
+      h5::write_unit(dst, std::string(io::kFrameCheckpoints) + "/frames", "1", r.w);
+    }
     h5::check_status(H5Fflush(dst, H5F_SCOPE_LOCAL), r.w, "flush");
   } catch (...) {
     fs::remove(closing, ec);
@@ -350,6 +375,11 @@ void RecordWriter::close() {
   if (ec) h5::fail(r.w, "cannot rename " + closing + " into place: " + ec.message());
   fs::remove(r.partial, ec);
   fs::remove(sidecar, ec);
+  // Every frame checkpoint file, also those an interrupted run left for
+  // frames this one did not reach again.
+  for (const std::int64_t k : io::frame_checkpoint_sidecars(r.path)) {
+    fs::remove(io::frame_checkpoint_sidecar(r.path, k), ec);
+  }
 }
 
 int RecordWriter::frames_written() const {

@@ -19,10 +19,12 @@ struct RecordWriter::Impl {
   int n = 0;
   int frames = 0;
   bool closed = false;
-  bool checkpointed = false;                // the sidecar checkpoint file exists
-  h5::Id contact_mtype;                     // packed native compound type of rubble::Contact
-  std::vector<unsigned char> contact_rows;  // packed rows of one frame (reused)
-  h5::Id frames_flushed;                    // root attribute: frames complete on disk
+  bool checkpointed = false;                    // the sidecar checkpoint file exists
+  std::vector<std::int64_t> frame_checkpoints;  // frames with a frame checkpoint file
+  std::int64_t last_step = -1;                  // step of the last appended frame
+  h5::Id contact_mtype;                         // packed native compound type of rubble::Contact
+  std::vector<unsigned char> contact_rows;      // packed rows of one frame (reused)
+  h5::Id frames_flushed;                        // root attribute: frames complete on disk
 
   h5::Appendable time, step;
   h5::Appendable arrays[std::size(io::kFrameArrays)];  // x, y, ... in kFrameArrays order
@@ -59,6 +61,9 @@ void create_frames(RecordWriter::Impl& r);
 // Writes the frames_flushed attribute (r.frames), flushes and switches
 // r.file to SWMR writing, then reopens the attribute to commit frames with.
 void start_swmr(RecordWriter::Impl& r);
+// Removes the checkpoint files and temporary files an earlier run of the
+// record at `path` left (not the record or its .partial).
+void remove_leftovers(const std::string& path);
 }  // namespace io
 
 }  // namespace rubble

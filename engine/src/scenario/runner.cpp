@@ -1,20 +1,15 @@
 // runner.cpp — a scenario end to end into an HDF5 record (rubble/runner.hpp).
 #include "rubble/runner.hpp"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <thread>
 
 #include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/material.hpp"
 #include "rubble/record.hpp"
 
@@ -23,41 +18,6 @@ namespace rubble {
 namespace {
 
 namespace fs = std::filesystem;
-
-// One writer per output folder: an exclusive flock on DIR/.rubble.lock,
-// taken before anything in the folder is read or written (--force
-// included) and held until the run returns. The kernel drops it when the
-// process dies, so a killed run never leaves a stale lock; the file stays.
-class FolderLock {
- public:
-  explicit FolderLock(const fs::path& dir) {
-    const std::string path = (dir / ".rubble.lock").string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) {
-      throw Error(dir.string() +
-                  ": cannot create the lock file .rubble.lock: " + std::strerror(errno));
-    }
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      const int e = errno;
-      ::close(fd_);
-      fd_ = -1;
-      if (e == EWOULDBLOCK) {
-        throw Error(dir.string() +
-                    ": another rubble process is writing this folder (it holds "
-                    ".rubble.lock); wait for it to finish or choose another -o");
-      }
-      throw Error(dir.string() + ": cannot lock .rubble.lock: " + std::strerror(e));
-    }
-  }
-  ~FolderLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  FolderLock(const FolderLock&) = delete;
-  FolderLock& operator=(const FolderLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 
 // Output paths must be usable before a formation runs: each component
 // within NAME_MAX, the whole within PATH_MAX (a longer one otherwise ends
@@ -146,6 +106,74 @@ void check_finite(const World& w) {
       throw Error(b);
     }
   }
+}
+
+// A scenario may only change the keys that leave the physics alone when it
+// continues a record (--resume, --from).
+void check_same_physics(const Scenario& sc, const RecordMeta& m, const std::string& p,
+                        const char* how) {
+  const std::vector<std::string> changed = physics_differences(m.scenario_text, sc.text);
+  if (changed.empty()) return;
+  std::string keys;
+  for (const std::string& k : changed) keys += (keys.empty() ? "" : ", ") + k;
+  throw Error(sc.path + ": differs from the scenario " + p +
+              " was run with in keys that change its physics: " + keys +
+              " (only [output] every_steps / checkpoint_every_steps / checkpoint_frames, "
+              "[[render]], [analysis], [run] threads and the description may change on " +
+              how + ")");
+}
+
+// The plan the record's run fixed: units, steps, impact, dt, fields.
+RunPlan plan_of_record(const RecordReader& reader) {
+  RunPlan plan;
+  const RecordMeta& m = reader.meta();
+  plan.units = m.units;
+  plan.total_steps = static_cast<std::int64_t>(get_extra(m, "total_steps"));
+  plan.has_impact = m.extra.count("impact.target") > 0;
+  if (plan.has_impact) {
+    plan.impact.target = static_cast<int>(get_extra(m, "impact.target"));
+    plan.impact.u_impact = get_extra(m, "impact.u_impact");
+  }
+  plan.dt = m.world.dt;
+  plan.compute_stress = reader.fields().stress;
+  return plan;
+}
+
+// --from RECORD --frame K: the source checked and its frame K loaded, all
+// before the new folder is touched.
+std::string check_restart_source(const Scenario& sc, const RunOptions& opt, const fs::path& dir) {
+  const std::string& src = opt.from_record;
+  check_path(src, "--from");
+  std::error_code ec;
+  if (!fs::is_regular_file(src, ec)) throw Error("--from " + src + ": no such record file");
+  if (opt.from_frame < 0) {
+    throw Error("--from " + src + ": give the frame to start from with --frame K (K >= 0)");
+  }
+  const fs::path sdir =
+      fs::path(src).parent_path().empty() ? fs::path(".") : fs::path(src).parent_path();
+  if (fs::exists(dir, ec) && fs::equivalent(dir, sdir, ec)) {
+    throw Error("--from " + src + ": the new run needs its own output folder, not " + dir.string() +
+                " (the record's); give another -o");
+  }
+  const RecordReader reader(src);
+  check_same_physics(sc, reader.meta(), src, "--from");
+  const std::int64_t k = opt.from_frame;
+  if (k >= reader.frame_count()) {
+    throw Error("--frame " + std::to_string(k) + ": out of range, " + src + " holds " +
+                std::to_string(reader.frame_count()) + " frames (0.." +
+                std::to_string(reader.frame_count() - 1) + ")");
+  }
+  const std::vector<int> ok = reader.restart_frames();
+  if (!std::binary_search(ok.begin(), ok.end(), static_cast<int>(k))) {
+    std::string list;
+    for (int f : ok) list += (list.empty() ? "" : ", ") + std::to_string(f);
+    throw Error("--frame " + std::to_string(k) + ": " + src +
+                " keeps no restartable state at frame " + std::to_string(k) + " (it keeps " +
+                (list.empty() ? std::string("none") : "frames " + list) +
+                "); run the original scenario with [output] checkpoint_frames = [" +
+                std::to_string(k) + "] to restart there");
+  }
+  return src;
 }
 
 }  // namespace
@@ -289,6 +317,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::optional<FolderLock> lock;
   RunPlan plan;
   std::int64_t recorded_every_steps = sc.output.every_steps;
+  if (!opt.resume.empty() && !opt.from_record.empty()) {
+    throw Error(
+        "--resume and --from: give one (--resume continues a record in place, --from "
+        "starts a new one from a frame of it)");
+  }
+  if (opt.from_frame >= 0 && opt.from_record.empty()) {
+    throw Error("--frame " + std::to_string(opt.from_frame) + ": needs --from RECORD");
+  }
   if (!opt.resume.empty()) {
     // The record continues in its own folder; -o may only repeat it.
     std::string given = opt.resume;
@@ -304,7 +340,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     }
     if (!fs::is_directory(rdir, ec))
       throw Error(opt.resume + ": no such record (no folder " + rdir.string() + ")");
-    lock.emplace(rdir);
+    lock.emplace(rdir.string());
     const bool finished = !fs::exists(given + ".partial", ec);
     // The plan was fixed by the interrupted run: read it from the record.
     {
@@ -312,24 +348,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       if (!fs::exists(p, ec)) throw Error(given + ": no such record (nor " + given + ".partial)");
       RecordReader reader(p);
       const RecordMeta& m = reader.meta();
-      const std::vector<std::string> changed = physics_differences(m.scenario_text, sc.text);
-      if (!changed.empty()) {
-        std::string keys;
-        for (const std::string& k : changed) keys += (keys.empty() ? "" : ", ") + k;
-        throw Error(sc.path + ": differs from the scenario " + p +
-                    " was run with in keys that change its physics: " + keys +
-                    " (only [output] every_steps / checkpoint_every_steps, [[render]], "
-                    "[analysis], [run] threads and the description may change on --resume)");
-      }
-      plan.units = m.units;
-      plan.total_steps = static_cast<std::int64_t>(get_extra(m, "total_steps"));
-      plan.has_impact = m.extra.count("impact.target") > 0;
-      if (plan.has_impact) {
-        plan.impact.target = static_cast<int>(get_extra(m, "impact.target"));
-        plan.impact.u_impact = get_extra(m, "impact.u_impact");
-      }
-      plan.dt = m.world.dt;
-      plan.compute_stress = reader.fields().stress;
+      check_same_physics(sc, m, p, "--resume");
+      plan = plan_of_record(reader);
       recorded_every_steps = recorded_output_every_steps(m.scenario_text);
       if (finished && reader.has_checkpoint()) {
         World done = reader.load_checkpoint(resolve_threads(sc, opt.threads));
@@ -352,6 +372,27 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     world.emplace(rec->checkpoint_world(resolve_threads(sc, opt.threads)));
     plan.threads = world->def().threads;
     log("resuming " + res.record_path + " at step " + std::to_string(world->step_count()));
+  } else if (!opt.from_record.empty()) {
+    const fs::path dir = opt.out_dir.empty() ? fs::path("out") / sc.name : fs::path(opt.out_dir);
+    check_path(dir, "the output folder");
+    const std::string src = check_restart_source(sc, opt, dir);
+    res.record_path = (dir / "record.h5").string();
+    res.xmf_path = (dir / "record.xmf").string();
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(dir.string() + ": cannot create output folder: " + ec.message());
+    lock.emplace(dir.string());
+    {
+      const RecordReader reader(src);
+      plan = plan_of_record(reader);
+      recorded_every_steps = recorded_output_every_steps(reader.meta().scenario_text);
+    }
+    rec.emplace(RecordWriter::restart(src, static_cast<int>(opt.from_frame), res.record_path,
+                                      opt.overwrite));
+    world.emplace(rec->checkpoint_world(resolve_threads(sc, opt.threads)));
+    plan.threads = world->def().threads;
+    log("starting from frame " + std::to_string(opt.from_frame) + " of " + src + " (step " +
+        std::to_string(world->step_count()) + ")");
   } else {
     const fs::path dir = opt.out_dir.empty() ? fs::path("out") / sc.name : fs::path(opt.out_dir);
     check_path(dir, "the output folder");
@@ -362,7 +403,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     if (ec) throw Error(dir.string() + ": cannot create output folder: " + ec.message());
     // Locked before anything in it is looked at (a formation can take
     // minutes; a second run, --force or not, must not start meanwhile).
-    lock.emplace(dir);
+    lock.emplace(dir.string());
     if (!opt.overwrite && fs::exists(res.record_path)) {
       throw Error(res.record_path + ": exists; pass --force to replace it");
     }
@@ -418,10 +459,16 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
 
   std::vector<double> stress;
   std::vector<std::int32_t> coordination;
+  std::vector<std::int64_t> checkpoint_frames = sc.output.checkpoint_frames;
+  std::sort(checkpoint_frames.begin(), checkpoint_frames.end());
   auto append = [&] {
     if (fields.stress || fields.coordination) frame_stress(*world, stress, coordination);
     rec->append_frame(*world, fields.stress ? &stress : nullptr,
                       fields.coordination ? &coordination : nullptr);
+    if (std::binary_search(checkpoint_frames.begin(), checkpoint_frames.end(),
+                           rec->frames_written() - 1)) {
+      rec->write_frame_checkpoint(*world);
+    }
     if (opt.on_frame) opt.on_frame(plan, *world, frame_of(*world, fields, &stress, &coordination));
   };
   World& w = *world;
@@ -430,7 +477,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // every_steps counts from the step it resumed at, so the spacing stays
   // uniform after it (docs/hdf5-schema.md, *Resuming*).
   std::int64_t phase = 0;
-  if (!opt.resume.empty() && recorded_every_steps != every) phase = world->step_count() % every;
+  const bool continued = !opt.resume.empty() || !opt.from_record.empty();
+  if (continued && recorded_every_steps != every) phase = world->step_count() % every;
   const std::int64_t ckpt = sc.output.checkpoint_every_steps;
   std::int64_t end = plan.total_steps;
   if (opt.max_steps >= 0) end = std::min(end, w.step_count() + opt.max_steps);

@@ -5,6 +5,7 @@
 
 #include <toml++/toml.h>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -431,6 +432,15 @@ Scenario parse_tables(const std::string& text, const std::string& path,
     OutputSpec& o = sc.output;
     o.every_steps = s.integer("every_steps", o.every_steps, 1, 100000000);
     o.checkpoint_every_steps = s.integer("checkpoint_every_steps", 0, 0, 2000000000);
+    const std::vector<double> ck = s.numbers("checkpoint_frames", {});
+    if (ck.size() > 100000) s.fail("checkpoint_frames", "lists more than 100000 frames");
+    for (double k : ck) {
+      if (!(k >= 0 && k <= 1e9 && k == std::floor(k))) {
+        s.fail("checkpoint_frames",
+               "= " + fmt_number(k) + ": frame indices are integers in [0, 1e9]");
+      }
+      o.checkpoint_frames.push_back(static_cast<std::int64_t>(k));
+    }
     const std::vector<std::string> fields =
         s.strings("fields", {"contacts", "stress", "coordination"});
     o.contacts = o.stress = o.coordination = false;

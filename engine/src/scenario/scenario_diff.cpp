@@ -22,9 +22,13 @@ namespace rubble {
 namespace {
 
 const std::set<std::string>& free_keys() {
-  static const std::set<std::string> keys = {
-      "scenario.description",          "run.threads", "output.every_steps",
-      "output.checkpoint_every_steps", "render",      "analysis"};
+  static const std::set<std::string> keys = {"scenario.description",
+                                             "run.threads",
+                                             "output.every_steps",
+                                             "output.checkpoint_every_steps",
+                                             "output.checkpoint_frames",
+                                             "render",
+                                             "analysis"};
   return keys;
 }
 
