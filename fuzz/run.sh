@@ -39,7 +39,9 @@ for t in "$@"; do
   case $t in
     fuzz_scenario) args="-dict=$src/fuzz/scenario.dict -max_len=4096 corpus_scenario" ;;
     fuzz_cli) args="-max_len=1024 corpus_cli" ;;
-    fuzz_hdf5) args="-max_len=20000 -timeout=20 corpus_hdf5" ;;
+    # libhdf5 1.10 leaks on some failing opens (README, Findings).
+    # and hangs on a damaged global heap: forked, timeouts noted and passed.
+    fuzz_hdf5) args="-max_len=20000 -timeout=10 -detect_leaks=0 -fork=1 -ignore_timeouts=1 corpus_hdf5" ;;
     *) echo "unknown target $t" >&2; exit 2 ;;
   esac
   # shellcheck disable=SC2086

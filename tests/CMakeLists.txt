@@ -85,6 +85,8 @@ rubble_test(test_restart)
 add_dependencies(test_restart rubble)
 rubble_test(test_writers)
 add_dependencies(test_writers rubble)
+# The fuzzers' fixed findings, replayed on fuzz/findings.
+rubble_test(test_fuzz_findings)
 # Every `#pragma omp simd` loop of the hot kernels must be vectorised by the
 # compiler (a scalar fallback keeps the results and loses 2-3x, silently):
 # GCC's vectoriser report on the release flags, see the script.

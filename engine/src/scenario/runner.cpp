@@ -286,7 +286,8 @@ RunPlan plan_run(const Scenario& sc, const World& w, int threads) {
   const double steps = std::ceil(duration / plan.dt - 1e-9);
   if (!(steps <= static_cast<double>(kMaxRunSteps))) {
     throw Error(sc.path + ": " + duration_key + fmt(": %.4g s", duration) +
-                fmt(" at dt = %.4g s", plan.dt) + fmt(" is %.4g steps", steps) +
+                fmt(" at dt = %.4g s", plan.dt) + " (" + dt_key + ")" +
+                fmt(" is %.4g steps", steps) +
                 fmt("; at most %.0f are accepted", static_cast<double>(kMaxRunSteps)));
   }
   plan.total_steps = std::max<std::int64_t>(1, static_cast<std::int64_t>(steps));
