@@ -121,6 +121,22 @@ TEST(Restart, FrameCheckpointsSurviveAnInterruptedRunAndItsResume) {
   EXPECT_EQ(hash_of(b), hash_of(full));
 }
 
+TEST(Restart, AResumeFromTheCheckpointAtStepZeroKeepsOneFrameZero) {
+  // The kill campaign found it: a run killed after its step-0 checkpoint
+  // was resumed with frame 0 appended a second time.
+  const std::string dir = fresh_test_dir("restart", "step0");
+  const std::string sc = scenario(dir, "checkpoint_every_steps = 25\n");
+  const Cli full = run_cli("run " + sc + " -o " + dir + "/full --no-render --hash");
+  ASSERT_EQ(full.status, 0) << full.output;
+  ASSERT_EQ(run_cli("run " + sc + " -o " + dir + "/cut --no-render --max-steps 0").status, 0);
+  const Cli resumed =
+      run_cli("run " + sc + " --resume " + dir + "/cut/record.h5 --no-render --hash");
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_EQ(hash_of(resumed), hash_of(full));
+  EXPECT_EQ(RecordReader(dir + "/cut/record.h5").steps(),
+            RecordReader(dir + "/full/record.h5").steps());
+}
+
 TEST(Restart, BadSourcesAndFramesAreRefused) {
   const std::string dir = fresh_test_dir("restart", "bad");
   const std::string sc = scenario(dir, "checkpoint_frames = [2]\n");

@@ -483,7 +483,9 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   const std::int64_t ckpt = sc.output.checkpoint_every_steps;
   std::int64_t end = plan.total_steps;
   if (opt.max_steps >= 0) end = std::min(end, w.step_count() + opt.max_steps);
-  if (w.step_count() == 0) {
+  // (Not again on a resume from the checkpoint taken right after frame 0:
+  // the record already holds it.)
+  if (rec->frames_written() == 0) {
     // Frame 0: the state right after the impulse (positions and contact
     // forces are the pre-impact ones).
     append();
