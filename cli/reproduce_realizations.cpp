@@ -297,7 +297,9 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   // The ordering as pairwise differences: each of b > c, c > a, a > d holds
   // when its interval lies above zero.
   const std::array<std::pair<std::size_t, std::size_t>, 3> pairs = {{{1, 2}, {2, 0}, {0, 3}}};
-  for (const auto& [hi, lo] : pairs) {
+  for (const auto& pair : pairs) {
+    // Named copies: clang before 16 cannot capture structured bindings.
+    const std::size_t hi = pair.first, lo = pair.second;
     row(std::string("rise slope ") + names[hi] + " - " + names[lo], "> 0", "%.2f",
         [hi, lo](const RealizationClaims& r) { return r.rise_slope[hi] - r.rise_slope[lo]; });
   }
