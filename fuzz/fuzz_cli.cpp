@@ -1,8 +1,8 @@
 // fuzz_cli.cpp — libFuzzer target for the `rubble` command line: the input
 // is split into arguments (on NUL and newline bytes) and parsed by the real
 // CLI11 app with every subcommand and option of cli/, every option's
-// validator included. Callbacks are replaced by no-ops so that a parse that
-// succeeds does not start a simulation. A parse either succeeds or throws
+// validator included. A parse that succeeds stops before the command's
+// callback, so it does not start a simulation (see silence()). A parse either succeeds or throws
 // CLI::ParseError / rubble::Error; anything else is a finding.
 #include <CLI/CLI.hpp>
 
@@ -16,9 +16,13 @@
 
 namespace {
 
+// A subcommand's callback owns the variables its options write into (a
+// shared_ptr in the lambda): replacing it would free them under CLI11's
+// feet. Instead each subcommand stops the parse once its own options are
+// converted, validated and checked, before any callback runs.
 void silence(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands({})) {
-    sub->callback([] {});
+    sub->parse_complete_callback([] { throw CLI::Success(); });
     silence(*sub);
   }
 }

@@ -33,7 +33,8 @@ if [ -z "$(ls corpus_cli)" ]; then
 fi
 # The checkpoint seed alone (17 KB): the record seed (400 KB) runs a few
 # executions per second.
-[ -n "$(ls corpus_hdf5)" ] || { ./fuzz_make_seeds corpus_hdf5 && rm -f corpus_hdf5/record.h5; }
+[ -n "$(ls corpus_hdf5)" ] || [ ! -x ./fuzz_make_seeds ] ||
+  { ./fuzz_make_seeds corpus_hdf5 && rm -f corpus_hdf5/record.h5; }
 status=0
 for t in "$@"; do
   case $t in
