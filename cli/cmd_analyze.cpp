@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "output_folder.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/record_analysis.hpp"
 #include "validate.hpp"
 
@@ -54,6 +55,10 @@ void print_summary(const RecordAnalysis& a, const std::string& out) {
 void run_analyze(const Options& opt) {
   const RecordAnalysis a = analyze_record(opt.record, opt.analysis);
   const std::string out = opt.out.empty() ? default_output_folder(opt.record, "analyze") : opt.out;
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw Error(out + ": cannot create folder: " + ec.message());
+  const FolderLock lock(out);  // one writer per folder
   write_analysis(a, out);
   if (opt.json) {
     std::printf("%s\n", analysis_json(a.summary).c_str());

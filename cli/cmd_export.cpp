@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "export_h5md.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/record.hpp"
 
 namespace rubble::cli {
@@ -99,6 +100,7 @@ void run_export(const ExportOptions& o) {
     throw Error("--format " + o.format + ": expected h5md, lammps-dump or xyz");
   }
   if (o.every < 1) throw Error("--every " + std::to_string(o.every) + ": must be >= 1");
+  const FolderLock lock = lock_folder_of(o.out);  // one writer per folder
   std::error_code ec;
   if (std::filesystem::exists(o.out, ec)) {
     // Not even --force replaces the record being read.

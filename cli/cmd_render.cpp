@@ -8,6 +8,7 @@
 #include "output_folder.hpp"
 #include "record_render.hpp"
 #include "rubble/error.hpp"
+#include "rubble/folder_lock.hpp"
 #include "rubble/render/layers.hpp"
 #include "validate.hpp"
 
@@ -66,7 +67,7 @@ void add_render_command(CLI::App& app) {
   struct Options {
     std::string record, out, layers = "stress0,speed", frames, size = "1920x1080", name = "frames";
     std::vector<double> taus;
-    bool no_movie = false, no_png = false;
+    bool no_movie = false, no_png = false, force = false;
     int fps = 30, png_every = 1;
     double u_threshold = 0.01;
   };
@@ -92,6 +93,7 @@ void add_render_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--no-movie", opt->no_movie, "Write PNG frames only");
   cmd->add_flag("--no-png", opt->no_png, "Write the movie only");
+  cmd->add_flag("--force", opt->force, "Replace existing PNGs and movie of the same name");
   cmd->callback([opt] {
     RenderJob job;
     job.name = opt->name;
@@ -103,6 +105,7 @@ void add_render_command(CLI::App& app) {
     job.png = !opt->no_png;
     job.fps = opt->fps;
     job.u_threshold = opt->u_threshold;
+    job.overwrite = opt->force;
     if (std::sscanf(opt->size.c_str(), "%dx%d", &job.width, &job.height) != 2) {
       throw Error("--size " + opt->size + ": expected WxH, e.g. 1920x1080");
     }
@@ -112,6 +115,10 @@ void add_render_command(CLI::App& app) {
     if (!std::filesystem::exists(opt->record)) throw Error(opt->record + ": no such file");
     const std::string dir =
         opt->out.empty() ? default_output_folder(opt->record, "render") : opt->out;
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw Error(dir + ": cannot create output folder: " + ec.message());
+    const FolderLock lock(dir);  // one writer per folder
     const RenderOutputs o = render_record_with_progress("render", opt->record, job, dir);
     if (!o.pngs.empty())
       std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());

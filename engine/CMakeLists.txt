@@ -57,7 +57,8 @@ add_library(rubble_io STATIC
   src/io/xdmf.cpp
   src/io/aggregate_writer.cpp
   src/io/record_analysis.cpp
-  src/io/analysis_writer.cpp)
+  src/io/analysis_writer.cpp
+  src/io/folder_lock.cpp)
 target_include_directories(rubble_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
