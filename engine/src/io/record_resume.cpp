@@ -113,6 +113,30 @@ void build_copy(RecordWriter::Impl& r, const RecordReader& src, hid_t in, const 
   io::start_swmr(r);
 }
 
+// Builds the new record in `fresh` (build(), which may throw) and moves it
+// to r.partial; on any failure nothing of it is left and the source is
+// untouched.
+template <class Build>
+void build_and_install(RecordWriter::Impl& r, const std::string& fresh, const char* what,
+                       Build build) {
+  std::error_code ec;
+  try {
+    build();
+  } catch (...) {
+    r.close_datasets();
+    r.file.reset();
+    fs::remove(fresh, ec);
+    throw;
+  }
+  fs::rename(fresh, r.partial, ec);
+  if (ec) {
+    r.close_datasets();
+    r.file.reset();
+    fs::remove(fresh, ec);
+    h5::fail(io::where(r.partial), std::string("cannot move the ") + what + " record into place");
+  }
+}
+
 }  // namespace
 
 RecordWriter RecordWriter::resume(const std::string& given) {
@@ -163,7 +187,7 @@ RecordWriter RecordWriter::resume(const std::string& given) {
 
   const std::string fresh = r.partial + ".resume";
   r.w = io::where(fresh);
-  try {
+  build_and_install(r, fresh, "resumed", [&] {
     h5::Id in = h5::open_file(source, false, sw);
     build_copy(r, src, in, sw, fresh, static_cast<int>(fc), {});
     // A checkpoint stored inside the record (a finished one, or one written
@@ -188,19 +212,7 @@ RecordWriter RecordWriter::resume(const std::string& given) {
         if (k < fc) r.frame_checkpoints.push_back(k);
       }
     }
-  } catch (...) {
-    r.close_datasets();
-    r.file.reset();
-    fs::remove(fresh, ec);
-    throw;
-  }
-  fs::rename(fresh, r.partial, ec);
-  if (ec) {
-    r.close_datasets();
-    r.file.reset();
-    fs::remove(fresh, ec);
-    h5::fail(io::where(r.partial), "cannot move the resumed record into place");
-  }
+  });
   r.checkpointed = true;
   r.w = io::where(path);
   return RecordWriter(std::move(impl));
@@ -230,26 +242,14 @@ RecordWriter RecordWriter::restart(const std::string& source, int frame, const s
   io::remove_leftovers(path);
   const std::string fresh = r.partial + ".creating";
   r.w = io::where(fresh);
-  try {
+  build_and_install(r, fresh, "new", [&] {
     h5::Id in = h5::open_file(source, false, sw);
     build_copy(r, src, in, sw, fresh, frame + 1,
                {{std::string(io::kExtraPrefix) + "restart.from", source},
                 {std::string(io::kExtraPrefix) + "restart.frame", std::to_string(frame)}});
     io::write_checkpoint_file(io::checkpoint_sidecar(path), world, frame + 1);
     io::write_checkpoint_file(io::frame_checkpoint_sidecar(path, frame), world, frame + 1);
-  } catch (...) {
-    r.close_datasets();
-    r.file.reset();
-    fs::remove(fresh, ec);
-    throw;
-  }
-  fs::rename(fresh, r.partial, ec);
-  if (ec) {
-    r.close_datasets();
-    r.file.reset();
-    fs::remove(fresh, ec);
-    h5::fail(io::where(r.partial), "cannot move the new record into place");
-  }
+  });
   r.checkpointed = true;
   r.frame_checkpoints.push_back(frame);
   r.w = io::where(path);

@@ -311,6 +311,23 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   std::optional<RecordWriter> rec;
   std::optional<World> world;
   std::optional<FolderLock> lock;
+  // A new record's folder (-o, default out/<name>), checked; open_folder()
+  // creates and locks it before anything in it is looked at (a formation
+  // can take minutes; a second run, --force or not, must not start
+  // meanwhile).
+  const auto new_folder = [&] {
+    const fs::path dir = opt.out_dir.empty() ? fs::path("out") / sc.name : fs::path(opt.out_dir);
+    check_path(dir, "the output folder");
+    return dir;
+  };
+  const auto open_folder = [&](const fs::path& dir) {
+    res.record_path = (dir / "record.h5").string();
+    res.xmf_path = (dir / "record.xmf").string();
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(dir.string() + ": cannot create output folder: " + ec.message());
+    lock.emplace(dir.string());
+  };
   RunPlan plan;
   std::int64_t recorded_every_steps = sc.output.every_steps;
   if (!opt.resume.empty() && !opt.from_record.empty()) {
@@ -369,15 +386,9 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     plan.threads = world->def().threads;
     log("resuming " + res.record_path + " at step " + std::to_string(world->step_count()));
   } else if (!opt.from_record.empty()) {
-    const fs::path dir = opt.out_dir.empty() ? fs::path("out") / sc.name : fs::path(opt.out_dir);
-    check_path(dir, "the output folder");
+    const fs::path dir = new_folder();
     const std::string src = check_restart_source(sc, opt, dir);
-    res.record_path = (dir / "record.h5").string();
-    res.xmf_path = (dir / "record.xmf").string();
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw Error(dir.string() + ": cannot create output folder: " + ec.message());
-    lock.emplace(dir.string());
+    open_folder(dir);
     {
       const RecordReader reader(src);
       plan = plan_of_record(reader);
@@ -390,16 +401,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     log("starting from frame " + std::to_string(opt.from_frame) + " of " + src + " (step " +
         std::to_string(world->step_count()) + ")");
   } else {
-    const fs::path dir = opt.out_dir.empty() ? fs::path("out") / sc.name : fs::path(opt.out_dir);
-    check_path(dir, "the output folder");
-    res.record_path = (dir / "record.h5").string();
-    res.xmf_path = (dir / "record.xmf").string();
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw Error(dir.string() + ": cannot create output folder: " + ec.message());
-    // Locked before anything in it is looked at (a formation can take
-    // minutes; a second run, --force or not, must not start meanwhile).
-    lock.emplace(dir.string());
+    open_folder(new_folder());
     if (!opt.overwrite && fs::exists(res.record_path)) {
       throw Error(res.record_path + ": exists; pass --force to replace it");
     }
