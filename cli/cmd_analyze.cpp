@@ -384,7 +384,7 @@ std::string run_analyze(const Options& opt) {
 
     Csv prop(out / "propagation.csv",
              "frame,step,tau,D,D_s1,D_s2,D_s3,D_s4,D_s5,D_s6,D_s7,D_s8,moving,u_w,eta,sliding,"
-             "rolling,failures_chain_pair,zero_coordination,scattered");
+             "rolling,failures_chain_pair,zero_coordination,scattered,eta_count");
     Csv fail(out / "failures.csv", "frame,step,tau,i,j,x_m,y_m,sliding,rolling,chain_pair");
     Csv scat(out / "scattered.csv", "frame,step,tau,particle,x_m,y_m");
     Csv speed(out / "chain_speeds.csv",
@@ -412,9 +412,9 @@ std::string run_analyze(const Options& opt) {
       std::fprintf(prop.file(), "%d,%lld,%.10g,%.10g", k, static_cast<long long>(m.step), m.tau,
                    m.D);
       for (double d : m.D_sector) std::fprintf(prop.file(), ",%.10g", d);
-      std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu\n", m.moving, m.u_w, m.eta,
+      std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu,%d\n", m.moving, m.u_w, m.eta,
                    m.sliding, m.rolling, m.failures_chain_pair, m.zero_coordination,
-                   m.scattered.size());
+                   m.scattered.size(), m.eta_count);
       for (const FailureEvent& e : m.failures) {
         std::fprintf(fail.file(), "%d,%lld,%.10g,%d,%d,%.10g,%.10g,%d,%d,%d\n", k,
                      static_cast<long long>(m.step), m.tau, e.i, e.j, e.x, e.y,
@@ -493,7 +493,8 @@ std::string run_analyze(const Options& opt) {
   std::snprintf(
       buf, sizeof buf,
       "{\"record\": %s, \"particles\": %zu, \"frames\": %d, \"filling_fraction\": %s, "
-      "\"coordination_all\": %s, \"coordination_no_rattlers\": %s, \"rattlers\": %d, "
+      "\"coordination_all\": %s, \"coordination_no_rattlers\": %s, \"coordination_bulk\": %s, "
+      "\"bulk_particles\": %d, \"rattlers\": %d, "
       "\"tessellation_rel_error\": %s, \"overlapping_quadron_fraction\": %s, "
       "\"particle_area_excess\": %s, \"nonpositive_area_count\": %d, "
       "\"nonpositive_signed_area_count\": %d, "
@@ -503,13 +504,13 @@ std::string run_analyze(const Options& opt) {
       "\"v0\": %s, \"l0\": %s, \"components\": %d, \"void_cells\": %d",
       json_string(opt.record).c_str(), n, frames, json_number(s.filling_fraction).c_str(),
       json_number(s.coordination_all).c_str(), json_number(s.coordination_no_rattlers).c_str(),
-      s.rattlers, json_number(t.tessellation_rel_error()).c_str(),
-      json_number(t.overlap_fraction()).c_str(), json_number(t.particle_area_excess()).c_str(),
-      t.nonpositive_area, t.nonpositive_signed_area, json_number(s.median_abs_trace).c_str(),
-      json_number(s.max_abs_trace).c_str(), json_number(s.median_over_max).c_str(),
-      json_number(s.p_trace_above).c_str(), json_number(opt.trace_threshold).c_str(),
-      json_number(s.tail.scale).c_str(), json_number(s.tail.ks).c_str(),
-      json_number(s.radius_of_gyration).c_str(),
+      json_number(s.coordination_bulk).c_str(), s.bulk_particles, s.rattlers,
+      json_number(t.tessellation_rel_error()).c_str(), json_number(t.overlap_fraction()).c_str(),
+      json_number(t.particle_area_excess()).c_str(), t.nonpositive_area, t.nonpositive_signed_area,
+      json_number(s.median_abs_trace).c_str(), json_number(s.max_abs_trace).c_str(),
+      json_number(s.median_over_max).c_str(), json_number(s.p_trace_above).c_str(),
+      json_number(opt.trace_threshold).c_str(), json_number(s.tail.scale).c_str(),
+      json_number(s.tail.ks).c_str(), json_number(s.radius_of_gyration).c_str(),
       json_number(s.radius_of_gyration / units.l0).c_str(), json_number(units.sigma0).c_str(),
       json_number(units.t0).c_str(), json_number(units.v0).c_str(), json_number(units.l0).c_str(),
       t.components, t.void_cells);

@@ -79,6 +79,10 @@ TEST(Structure, SquarePackingFillingCoordinationGyration) {
   EXPECT_DOUBLE_EQ(s.coordination_all, z);
   EXPECT_DOUBLE_EQ(s.coordination_no_rattlers, z);
   EXPECT_EQ(s.rattlers, 0);
+  // Bulk: the (L-2)(M-2) particles off the outer boundary, 4 contacts each
+  // (their contacts with boundary particles count).
+  EXPECT_EQ(s.bulk_particles, (L - 2) * (M - 2));
+  EXPECT_DOUBLE_EQ(s.coordination_bulk, 4.0);
   // Equal masses on a grid: R_g^2 = a^2 ((L^2 - 1) + (M^2 - 1)) / 12.
   EXPECT_NEAR(s.radius_of_gyration, a * std::sqrt((L * L - 1 + M * M - 1) / 12.0), 1e-12);
   EXPECT_NEAR(s.com_x, a * (L - 1) / 2, 1e-12);

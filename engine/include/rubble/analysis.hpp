@@ -236,6 +236,13 @@ struct StructureReport {
   int rattlers = 0;
   double coordination_all = 0;          // 2 * contacts / N
   double coordination_no_rattlers = 0;  // 2 * network contacts / network particles
+  // Bulk coordination (the paper's "bulk mean coordination numbers"): the
+  // mean number of network contacts of the network particles that have no
+  // edge on an outer boundary (tessellation.boundary == 0). The boundary
+  // layer's particles rest on the free surface with 2 network contacts
+  // each by construction, which pulls the all-network mean down.
+  double coordination_bulk = 0;
+  int bulk_particles = 0;
   // Filling fraction: disk area inside the boundary polygon over its area.
   // Network particles count pi r^2 minus the circular segments their outer
   // edges cut off; rattlers count pi r^2 when their centre is inside.
@@ -323,6 +330,9 @@ struct FrameMetrics {
   std::array<int, 8> moving_sector{};
   double u_w = 0;  // (D(tau) - D(tau - T)) / T, NaN before tau0 + T
   double eta = 0;  // N(S1 n S2) / N(S2), NaN without stress
+  // N(S2): how many particles eta rests on. Late in a disruptive impact few
+  // particles keep a stress, and eta becomes the share of a handful.
+  int eta_count = 0;
   // Contact measures; -1 when the frame carries no contacts. Failures are
   // flags set now but not on the same pair before the impact (with
   // PropagationSetup::pre_contacts; without it, every flag set now).

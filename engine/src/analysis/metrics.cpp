@@ -178,6 +178,22 @@ StructureReport analyze_structure(const StructureInput& in, const StructureOptio
       n > 0 ? 2.0 * static_cast<double>(in.contacts.size()) / static_cast<double>(n) : 0;
   r.coordination_no_rattlers =
       network_particles > 0 ? 2.0 * network_contacts / static_cast<double>(network_particles) : 0;
+  {
+    std::vector<int> degree(n, 0);
+    for (std::size_t c = 0; c < t.network_contact.size(); ++c) {
+      if (!t.network_contact[c]) continue;
+      ++degree[static_cast<std::size_t>(in.contacts[c].i)];
+      ++degree[static_cast<std::size_t>(in.contacts[c].j)];
+    }
+    long bulk_contacts = 0;
+    for (std::size_t p = 0; p < n; ++p) {
+      if (t.rattler[p] || t.boundary[p]) continue;
+      ++r.bulk_particles;
+      bulk_contacts += degree[p];
+    }
+    r.coordination_bulk =
+        r.bulk_particles > 0 ? static_cast<double>(bulk_contacts) / r.bulk_particles : 0;
+  }
 
   // Filling fraction: disk area inside the boundary polygon over its area.
   // An outer edge a -> b of p (anticlockwise around p's centre by the angle
@@ -446,6 +462,7 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
       n2 += s2_[p];
       n12 += (s2_[p] && s1_[p]) ? 1 : 0;
     }
+    f.eta_count = n2;
     if (n2 > 0) f.eta = static_cast<double>(n12) / n2;
   }
 
