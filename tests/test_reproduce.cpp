@@ -174,8 +174,9 @@ TEST(Reproduce, QuickSurfaceImpactRunsAnalysesAndDraws) {
   ASSERT_TRUE(c.ran) << c.skipped;
   EXPECT_EQ(c.particles, 500);
   EXPECT_GE(c.metrics.size(), 4u);
-  // The shipped aggregate's filling fraction is 0.777 (formation log).
-  EXPECT_NEAR(c.structure.filling_fraction, 0.777, 0.01);
+  // The shipped aggregate's filling fraction is 0.814 (formation log of
+  // bidisperse_500, formed with collapse_shape_beta = 0.1).
+  EXPECT_NEAR(c.structure.filling_fraction, 0.814, 0.01);
   // The response has left the impacted particle by the last frame.
   EXPECT_GT(c.metrics.back().moving, 1);
   EXPECT_GT(c.metrics.back().D, 0);
