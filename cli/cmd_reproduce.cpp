@@ -121,15 +121,25 @@ void write_report(const Options& opt, const std::vector<CaseResult>& cases, cons
             small);
     row("median / max of \\|Tr(sigma0)\\|", "0.054", num("%.4f", s.median_over_max),
         s.median_over_max > 0.054 / 1.5 && s.median_over_max < 0.054 * 1.5,
-        "the maximum is the single most loaded particle, an extreme value that grows with the "
-        "number of particles and the depth of the pile, so the ratio falls with N and varies "
-        "between realisations." +
+        "measured (control runs in bench/results/formation-2026-12-19.md): the ratio is set by "
+        "the breadth of the \\|Tr\\| distribution, not by one outlier. It is what the "
+        "exponential tail above the median predicts for the largest of ~1400 chain particles, "
+        "median / (median + s H_n) = 0.084-0.092 (measured 0.068-0.110 on the five "
+        "realizations), with a tail scale s of 1.26-1.39 medians; 0.054 needs s ~ 2.24 "
+        "medians. The breadth follows the packing: the earlier loose packing (Table 1's beta "
+        "throughout: Z 2.76, filling 0.770) has s = 1.86 medians, median/max 0.071 and "
+        "P(\\|Tr\\| > 100) 0.0076 under the same analysis. The quadron rule moves the ratio "
+        "by < 2% (signed sums: 0.069-0.112) and the maximum is a bulk particle (mostly a "
+        "2-contact d = 5 m chain link), not one of the boundary layer." +
             small);
     row("filling fraction", "0.75 - 0.79", num("%.3f", s.filling_fraction),
         s.filling_fraction >= 0.75 && s.filling_fraction <= 0.79,
-        "the packing fraction is set by friction, rolling resistance and the formation's "
-        "damping; our boundary rule (disk area inside the polygon through the outer contacts) "
-        "also differs from an unstated one in the paper.");
+        "along every formation knob measured (friction, rolling resistance and where it acts) "
+        "Z and the filling fraction move together, dZ/dphi ~ 8 "
+        "(bench/results/formation-2026-12-19.md): the protocol chosen for Z ~ 3 packs to "
+        "~0.81, Table 1's values throughout gave 0.770 at Z 2.76. Our boundary rule (disk "
+        "area inside the polygon through the outer contacts) may also differ from the paper's "
+        "unstated one.");
     row("coordination number (no rattlers)", "slightly above 3",
         num("%.2f", s.coordination_no_rattlers),
         s.coordination_no_rattlers > 3 && s.coordination_no_rattlers < 3.6,
@@ -141,22 +151,26 @@ void write_report(const Options& opt, const std::vector<CaseResult>& cases, cons
   if (u1) {
     const double e = eta_minimum(u1);
     row("eta minimum, u_impact = 1", "> 95%", num("%.0f%%", 100 * e), e > 0.95,
-        "eta compares the top 30% of dynamic shear with the top 50% of pre-impact load over "
-        "*all* particles with a stress; before the wave arrives, most particles keep their "
-        "static shear, so eta measures how much the static shear itself follows the chains, "
-        "which in a small aggregate with few, short chains is weaker; chance level is 50%." +
+        "measured: the packing. The same case on the earlier loose packing (Z 2.76, filling "
+        "0.770) gives 0.960, on the five Z ~ 3 realizations 0.898-0.925; most particles keep "
+        "their static shear at u = 1, so eta measures how far the static shear follows the "
+        "chains, less in the denser packing with its narrower stress distribution. The frame "
+        "of the shear is not the cause (axes turned by 22.5 or 45 degrees, or the frame-free "
+        "maximum shear: within 0.013). Chance level is 50%." +
             small);
   }
   if (u1000) {
     const double e = eta_minimum(u1000);
     row("eta minimum, u_impact = 1000", "> 72%", num("%.0f%%", 100 * e), e > 0.72,
-        std::string("at u = 1000 the response crosses the whole aggregate and scatters "
-                    "particles, which destroys the pre-impact chains") +
-            (opt.quick ? "; in a 500-particle aggregate this happens much sooner than in the "
-                         "paper's ~3000, so eta falls further."
-                       : "; our packings are looser than the paper's (coordination below 3) "
-                         "and rest on static overlaps of ~1e-6 of a radius, so the wave opens "
-                         "contacts and breaks chains sooner, and eta falls further."));
+        std::string("measured: on two of the five realizations the minimum falls in the last "
+                    "frames, where ~82% of the particles have lost every contact and S2 holds "
+                    "4-5 particles (eta 0.25, 0.40); over the frames where S2 keeps >= 10% of "
+                    "its pre-impact count the minimum is 0.65-0.67 on all five (realizations "
+                    "table), at tau 1.1e-3-1.7e-3. That remaining gap is not the step (half dt: "
+                    "eta within 0.008 up to tau 2e-3, minimum 0.658 against 0.660), not the "
+                    "frame of the shear (<= 0.006) and not the packing (the loose Z 2.76 "
+                    "packing: 0.663); its cause is not identified.") +
+            small);
   }
   {
     const CaseResult* list[] = {u1, find_ran(cases, "interior_b"), find_ran(cases, "interior_c"),
@@ -174,17 +188,21 @@ void write_report(const Options& opt, const std::vector<CaseResult>& cases, cons
       const std::string r = ordering(rise), p = ordering(plateau);
       row("propagation efficiency, rise slope D(2e-3)/2e-3", "b > c > a > d", r,
           r == "b > c > a > d",
-          "the interior particle II is chosen by a rule (the force-chain particle of d = 10 m "
-          "nearest to (40, -40) m from the centre of mass) on our own aggregate, so its local "
-          "chain geometry (branches, neighbouring chains, distance to the surface) is not the "
-          "paper's; one realisation per direction cannot separate the direction effect from "
-          "that geometry." +
+          "measured with four particles II (nearest (+-40, +-40) m) and four surface particles "
+          "I (polar angles 0, 90, 180, 270 degrees) per realization, 20 samples "
+          "(bench/results/formation-2026-12-19.md): b - c = +19 [8, 30] and a - d = +22 [7, "
+          "37] hold as in the paper, but c - d = -0.3 [-7, 6] (no difference) and c - a = -22 "
+          "[-38, -7]: the surface impact a is level with b (b - a = -3 [-19, 12]), not below "
+          "c. Our order is a ~ b > c ~ d, the same at tau 3e-3 and on the plateau. One "
+          "particle II moves one direction's rise slope by as much as the directions differ "
+          "(sd 22 between the particles II of one aggregate), so one particle per realization "
+          "does not rank them." +
               small);
       row("propagation efficiency, plateau (mean D, tau 3e-3..4e-3)", "b > c > a > d", p,
           p == "b > c > a > d",
-          "the plateau level is set by how far the response has spread when it stalls, which "
-          "in a small aggregate is bounded by its free surface (D is normalised by R_g, but "
-          "the wave reaches the far side of a 500-particle pile within the run)." +
+          "as for the rise slope (20 samples, plateau: b - c = +0.034 [0.004, 0.065], c - a "
+          "= -0.061 [-0.103, -0.018], a - d = +0.059 [0.017, 0.101], c - d = -0.002 [-0.018, "
+          "0.014]): a ~ b > c ~ d." +
               small);
     }
   }

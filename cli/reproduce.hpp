@@ -98,6 +98,10 @@ struct RealizationClaims {
   double coordination = NAN, filling = NAN, overlapping_quadron_fraction = NAN;
   double p_trace_above_100 = NAN, median_over_max = NAN;
   double eta_min_u1 = NAN, eta_min_u1000 = NAN;
+  // The same over the frames where S2 still holds >= 10% of its pre-impact
+  // count (late in the u = 1000 run it is a handful of particles).
+  double eta_min_u1000_sampled = NAN;
+  double coordination_bulk = NAN;  // network particles off the outer boundary
   // u = 10: share of the movers (impacted particle excluded) that are chain
   // particles, and the share chance gives at the same distances, at the
   // paper's three frames.
@@ -110,8 +114,9 @@ struct RealizationClaims {
 RealizationClaims realization_claims(const std::vector<CaseResult>& cases, double time_scale);
 // The case of that key if it ran, else nullptr.
 const CaseResult* find_ran(const std::vector<CaseResult>& cases, const std::string& key);
-// Minimum of eta over the frames after the impact (NaN if none, or no case).
-double eta_minimum(const CaseResult* c);
+// Minimum of eta over the frames after the impact (NaN if none, or no case),
+// over the frames whose N(S2) is at least min_s2_fraction of frame 0's.
+double eta_minimum(const CaseResult* c, double min_s2_fraction = 0);
 // The cases realization_claims() reads (a at u = 1, 10, 1000; b, c, d).
 bool is_claim_case(const std::string& key);
 

@@ -152,11 +152,12 @@ const CaseResult* find_ran(const std::vector<CaseResult>& cases, const std::stri
 }
 
 // Minimum of eta after the impact (NaN if none or no case).
-double eta_minimum(const CaseResult* c) {
-  if (!c) return NAN;
+double eta_minimum(const CaseResult* c, double min_s2_fraction) {
+  if (!c || c->metrics.empty()) return NAN;
+  const double min_count = min_s2_fraction * c->metrics.front().eta_count;
   double m = NAN;
   for (const FrameMetrics& f : c->metrics) {
-    if (f.tau <= 0 || std::isnan(f.eta)) continue;
+    if (f.tau <= 0 || std::isnan(f.eta) || f.eta_count < min_count) continue;
     m = std::isnan(m) ? f.eta : std::min(m, f.eta);
   }
   return m;
@@ -200,6 +201,7 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
   if (base) {
     const StructureReport& s = base->structure;
     r.coordination = s.coordination_no_rattlers;
+    r.coordination_bulk = s.coordination_bulk;
     r.filling = s.filling_fraction;
     r.p_trace_above_100 = s.p_trace_above;
     r.median_over_max = s.median_over_max;
@@ -207,6 +209,7 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
   }
   r.eta_min_u1 = eta_minimum(find_ran(cases, "bidisp_u1"));
   r.eta_min_u1000 = eta_minimum(find_ran(cases, "bidisp_u1000"));
+  r.eta_min_u1000_sampled = eta_minimum(find_ran(cases, "bidisp_u1000"), 0.1);
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
     for (std::size_t k = 0; k < kShareTaus.size(); ++k) {
       const FrameMetrics& f =
@@ -268,6 +271,8 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   };
   row("coordination Z (no rattlers)", "slightly above 3", "%.3f",
       [](const RealizationClaims& r) { return r.coordination; });
+  row("bulk coordination (network particles off the outer boundary)", "slightly above 3", "%.3f",
+      [](const RealizationClaims& r) { return r.coordination_bulk; });
   row("filling fraction", "0.75 - 0.79", "%.3f",
       [](const RealizationClaims& r) { return r.filling; });
   row("overlapping quadrons (area fraction)", "< 0.0022", "%.4f",
@@ -280,6 +285,8 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
       [](const RealizationClaims& r) { return r.eta_min_u1; });
   row("eta minimum, u_impact = 1000", "> 0.72", "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1000; });
+  row("eta minimum, u_impact = 1000, frames with N(S2) >= 10% of its pre-impact count", "> 0.72",
+      "%.3f", [](const RealizationClaims& r) { return r.eta_min_u1000_sampled; });
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
     const std::string tau = fmt("%.3g", kShareTaus[t]);
     row("u = 10, tau " + tau + ": movers on chains", "the response rides the chains", "%.3f",
