@@ -220,5 +220,17 @@ TEST(Formation, CollapseContactPropertiesAreRestoredBeforeTheEnd) {
   EXPECT_LT(f.report.final_ke_ratio, 1e-6) << log;
 }
 
+// [formation] relax_shape_beta alone: the collapse at the material's beta,
+// the first relaxation at its own, then the material's restored. (At beta 0
+// this N = 60 packing, jammed loose at beta 0.8, keeps rearranging past the
+// phase's time cap: 0.3 settles.)
+TEST(Formation, FirstRelaxationRunsWithItsOwnRollingResistance) {
+  const Formed f = form(kCount, 2, "[formation]\nrelax_shape_beta = 0.3\n");
+  const std::string log = joined(f.report.log);
+  EXPECT_NE(log.find("relax (collapse contacts): static after"), std::string::npos) << log;
+  expect_static(f.report);
+  EXPECT_EQ(f.world.def().material.shape_beta, f.scenario.material.shape_beta);
+}
+
 }  // namespace
 }  // namespace rubble

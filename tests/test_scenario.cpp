@@ -102,6 +102,7 @@ network_tolerance = 0.01
 max_time = 1e5
 collapse_friction = 0.25
 collapse_shape_beta = 0.3
+relax_shape_beta = 0.05
 
 [impact]
 target = "interior"
@@ -206,6 +207,7 @@ TEST(Scenario, EveryDocumentedKeyParsesToItsValue) {
   EXPECT_EQ(f.max_time, 1e5);  // s
   EXPECT_EQ(f.collapse_friction, 0.25);
   EXPECT_EQ(f.collapse_shape_beta, 0.3);
+  EXPECT_EQ(f.relax_shape_beta, 0.05);
 
   // Angles stay in degrees, the point in m from the COM, u_impact in v0.
   const ImpactSpec& im = sc.impact;
@@ -323,6 +325,7 @@ TEST(Scenario, DefaultsAreTheDocumentedOnes) {
   // The collapse's contact properties default to the material's.
   EXPECT_EQ(f.collapse_friction, sc.material.friction);
   EXPECT_EQ(f.collapse_shape_beta, sc.material.shape_beta);
+  EXPECT_EQ(f.relax_shape_beta, f.collapse_shape_beta);
   EXPECT_EQ(sc.impact.min_contacts, 3);
 
   EXPECT_FALSE(sc.impact.enabled);
@@ -646,6 +649,8 @@ TEST(ScenarioRefusal, NonFiniteAndOutOfRangeIntegers) {
                {"[formation] collapse_friction", "in [0, 1000]"});
   expect_names(parse_error(on_aggregate("[formation]\ncollapse_shape_beta = 11\n")),
                {"[formation] collapse_shape_beta", "in [0, 10]"});
+  expect_names(parse_error(on_aggregate("[formation]\nrelax_shape_beta = -1\n")),
+               {"[formation] relax_shape_beta", "in [0, 10]"});
   expect_names(parse_error(on_aggregate("[impact]\nu_impact = 1\nmin_contacts = -1\n")),
                {"[impact] min_contacts", "must be in [0, 64]"});
   expect_names(parse_error(on_aggregate("[scenario]\nname = \"a/b\"\n")),

@@ -46,6 +46,11 @@ struct FormationSpec {
   // was controlled by the particle friction properties").
   double collapse_friction = -1;
   double collapse_shape_beta = -1;
+  // beta of the first relaxation at the true modulus (negative = the
+  // collapse's): a packing that collapses at Table 1's beta jams loose, and
+  // the first relaxation is where the stiffening's gaps close (Z is set
+  // there, the filling fraction in the collapse).
+  double relax_shape_beta = -1;
 };
 
 // What the impact hits, how and how hard (paper Sec. 3.1-3.3).

@@ -364,14 +364,15 @@ void collapse_and_stiffen(World& w, const std::string& prefix, const Material& s
   // 2.84 instead of 3.13 for N = 3000, beta 0 in the collapse, same
   // filling); the material's values are restored afterwards, which can only
   // hold the packing more firmly.
-  const bool own_collapse =
-      collapse.friction != mat.friction || collapse.shape_beta != mat.shape_beta;
+  Material first = collapse;
+  if (f.relax_shape_beta >= 0) first.shape_beta = f.relax_shape_beta;
+  const bool own_collapse = first.friction != mat.friction || first.shape_beta != mat.shape_beta;
   const std::string relax = prefix + (f.soft_modulus_factor < 1 ? "relax" : "collapse");
   if (own_collapse) {
     FormationSpec held = f;
     held.settle_rattlers = false;
-    relax_true(w, relax + " (collapse contacts)", collapse, held, drag, t_ff, d_min, v_fall, u0,
-               lim, progress, report);
+    relax_true(w, relax + " (collapse contacts)", first, held, drag, t_ff, d_min, v_fall, u0, lim,
+               progress, report);
   }
   relax_true(w, relax, mat, f, drag, t_ff, d_min, v_fall, u0, lim, progress, report);
 }

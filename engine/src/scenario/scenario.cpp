@@ -370,6 +370,7 @@ Scenario parse_tables(const std::string& text, const std::string& path,
         s.number("collapse_friction", sc.material.friction, 0, 1000, "in [0, 1000]");
     f.collapse_shape_beta =
         s.number("collapse_shape_beta", sc.material.shape_beta, 0, 10, "in [0, 10]");
+    f.relax_shape_beta = s.number("relax_shape_beta", f.collapse_shape_beta, 0, 10, "in [0, 10]");
     s.finish();
   }
   {
