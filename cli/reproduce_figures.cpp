@@ -116,7 +116,8 @@ Image draw_plot(render::Renderer& r, render::PlotSpec spec, const FigureOptions&
 // the same distances from the impact (FrameMetrics).
 std::string chain_share(const FrameMetrics& m) {
   if (m.moving_response == 0) return "no movers";
-  return fmt("%.0f%%", 100.0 * m.moving_chain / m.moving_response) + " on chains (chance " +
+  return fmt("%.0f%%", 100.0 * m.moving_chain / m.moving_response) + " of " +
+         std::to_string(m.moving_response) + " on chains (chance " +
          fmt("%.0f%%", 100.0 * m.moving_chain_chance / m.moving_response) + ")";
 }
 
