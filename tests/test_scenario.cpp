@@ -83,6 +83,7 @@ network_tolerance = 0.01
 max_time = 1e5
 collapse_friction = 0.25
 collapse_shape_beta = 0.3
+relax_shape_beta = 0.05
 
 [impact]
 target = "interior"
@@ -187,6 +188,7 @@ TEST(Scenario, EveryDocumentedKeyParsesToItsValue) {
   EXPECT_EQ(f.max_time, 1e5);  // s
   EXPECT_EQ(f.collapse_friction, 0.25);
   EXPECT_EQ(f.collapse_shape_beta, 0.3);
+  EXPECT_EQ(f.relax_shape_beta, 0.05);
 
   // Angles stay in degrees, the point in m from the COM, u_impact in v0.
   const ImpactSpec& im = sc.impact;
@@ -304,6 +306,7 @@ TEST(Scenario, DefaultsAreTheDocumentedOnes) {
   // The collapse's contact properties default to the material's.
   EXPECT_EQ(f.collapse_friction, sc.material.friction);
   EXPECT_EQ(f.collapse_shape_beta, sc.material.shape_beta);
+  EXPECT_EQ(f.relax_shape_beta, f.collapse_shape_beta);
   EXPECT_EQ(sc.impact.min_contacts, 3);
 
   EXPECT_FALSE(sc.impact.enabled);

@@ -139,6 +139,8 @@ TEST(ScenarioRefusal, NonFiniteAndOutOfRangeIntegers) {
                {"[formation] collapse_friction", "in [0, 1000]"});
   expect_names(parse_error(on_aggregate("[formation]\ncollapse_shape_beta = 11\n")),
                {"[formation] collapse_shape_beta", "in [0, 10]"});
+  expect_names(parse_error(on_aggregate("[formation]\nrelax_shape_beta = -1\n")),
+               {"[formation] relax_shape_beta", "in [0, 10]"});
   expect_names(parse_error(on_aggregate("[impact]\nu_impact = 1\nmin_contacts = -1\n")),
                {"[impact] min_contacts", "must be in [0, 64]"});
   expect_names(parse_error(on_aggregate("[scenario]\nname = \"a/b\"\n")),

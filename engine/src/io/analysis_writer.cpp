@@ -184,6 +184,7 @@ void write_structure_h5(const RecordAnalysis& a, H5Out& h5) {
   h5.attr(gs, "filling_fraction", s.filling_fraction);
   h5.attr(gs, "coordination_all", s.coordination_all);
   h5.attr(gs, "coordination_no_rattlers", s.coordination_no_rattlers);
+  h5.attr(gs, "coordination_bulk", s.coordination_bulk);
   h5.attr(gs, "tessellation_rel_error", t.tessellation_rel_error());
   h5.attr(gs, "overlapping_quadron_fraction", t.overlap_fraction());
   h5.attr(gs, "particle_area_excess", t.particle_area_excess());
@@ -201,7 +202,7 @@ void write_structure_h5(const RecordAnalysis& a, H5Out& h5) {
 void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
   Csv prop(out / "propagation.csv",
            "frame,step,tau,D,D_s1,D_s2,D_s3,D_s4,D_s5,D_s6,D_s7,D_s8,moving,u_w,eta,sliding,"
-           "rolling,failures_chain_pair,zero_coordination,scattered");
+           "rolling,failures_chain_pair,zero_coordination,scattered,eta_count");
   Csv fail(out / "failures.csv", "frame,step,tau,i,j,x_m,y_m,sliding,rolling,chain_pair");
   Csv scat(out / "scattered.csv", "frame,step,tau,particle,x_m,y_m");
   Csv speed(out / "chain_speeds.csv",
@@ -213,9 +214,9 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
     const auto step = static_cast<long long>(m.step);
     std::fprintf(prop.file(), "%d,%lld,%.10g,%.10g", frame, step, m.tau, m.D);
     for (double d : m.D_sector) std::fprintf(prop.file(), ",%.10g", d);
-    std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu\n", m.moving, m.u_w, m.eta,
+    std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu,%d\n", m.moving, m.u_w, m.eta,
                  m.sliding, m.rolling, m.failures_chain_pair, m.zero_coordination,
-                 m.scattered.size());
+                 m.scattered.size(), m.eta_count);
     for (const FailureEvent& e : m.failures) {
       std::fprintf(fail.file(), "%d,%lld,%.10g,%d,%d,%.10g,%.10g,%d,%d,%d\n", frame, step, m.tau,
                    e.i, e.j, e.x, e.y, (e.flags & kSliding) ? 1 : 0, (e.flags & kRolling) ? 1 : 0,
@@ -279,6 +280,8 @@ std::vector<SummaryField> summary_fields(const AnalysisSummary& s) {
       {"filling_fraction", s.filling_fraction},
       {"coordination_all", s.coordination_all},
       {"coordination_no_rattlers", s.coordination_no_rattlers},
+      {"coordination_bulk", s.coordination_bulk},
+      {"bulk_particles", static_cast<double>(s.bulk_particles)},
       {"rattlers", static_cast<double>(s.rattlers)},
       {"tessellation_rel_error", s.tessellation_rel_error},
       {"overlapping_quadron_fraction", s.overlapping_quadron_fraction},

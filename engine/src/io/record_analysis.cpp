@@ -91,6 +91,8 @@ void summarise_structure(const StructureReport& r, const RecordAnalysis& a, Anal
   s.filling_fraction = r.filling_fraction;
   s.coordination_all = r.coordination_all;
   s.coordination_no_rattlers = r.coordination_no_rattlers;
+  s.coordination_bulk = r.coordination_bulk;
+  s.bulk_particles = r.bulk_particles;
   s.rattlers = r.rattlers;
   s.tessellation_rel_error = t.tessellation_rel_error();
   s.overlapping_quadron_fraction = t.overlap_fraction();
