@@ -1,13 +1,17 @@
 #!/usr/bin/env python3
-"""Strike the shipped N = 500 aggregate and plot D(tau), in plain Python.
+"""Form a small aggregate, strike it and plot D(tau), in plain Python.
 
     PYTHONPATH=build/python python3 examples/strike.py [-o out/strike] [--u-impact 10]
+        [--form N | --aggregate FILE.h5]
 
-Runs, through the module, the scenario a user would write for it: the
-surface particle at polar angle 90 degrees of scenarios/aggregates/
-bidisperse_500.h5 (formed by `rubble form`) struck toward the centre of mass
-at u_impact v0, the paper's step (50 steps = 1.33e-4 t0), a frame every 50
-steps, into OUT/record.h5. Then D(tau) (Sec. 3.2: the mean distance from the
+Runs, through the module, the scenario a user would write for it: N
+(default 150) bi-disperse 5 m / 10 m spheres formed by gravitational
+collapse as the shipped aggregates are (the paper's protocol, Sec. 3.1), or
+an existing aggregate (--aggregate, e.g. scenarios/aggregates/
+bidisperse_500.h5); its surface particle at polar angle 90 degrees struck
+toward the centre of mass at u_impact v0 (on an aggregate file, the paper's
+step: 50 steps = 1.33e-4 t0; on a formed one, the default step), a frame
+every 50 steps, into OUT/record.h5. Then D(tau) (Sec. 3.2: the mean distance from the
 impact point of the particles faster than u_th = alpha * u_impact, over the
 radius of gyration R_g) comes from rubble.analyze, the code of `rubble
 analyze`: the example's numbers are the command's numbers for the same
@@ -30,8 +34,9 @@ HERE = pathlib.Path(__file__).resolve().parent
 SCENARIO = """[scenario]
 name = "strike_py"
 description = "examples/strike.py: u_impact = {u} surface impact toward the centre of mass"
+seed = {seed}
 [particles]
-aggregate = "{aggregate}"
+{particles}
 [impact]
 target = "surface"
 polar_angle_deg = {polar}
@@ -39,7 +44,7 @@ direction = "center"
 u_impact = {u}
 [run]
 duration_t0 = {tau_end}
-dt_t0 = 2.66e-6
+{dt}
 threads = {threads}
 [output]
 every_steps = 50
@@ -50,7 +55,10 @@ fields = ["contacts"]
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("-o", "--out", default="out/strike")
-    ap.add_argument("--aggregate", default=str(HERE.parent / "scenarios/aggregates/bidisperse_500.h5"))
+    ap.add_argument("--form", type=int, default=150, metavar="N",
+                    help="form an aggregate of N spheres first (default 150)")
+    ap.add_argument("--seed", type=int, default=1, help="the formation's seed")
+    ap.add_argument("--aggregate", help="strike this aggregate file instead of forming one")
     ap.add_argument("--u-impact", type=float, default=10.0)
     ap.add_argument("--polar-angle", type=float, default=90.0, help="impact point (degrees)")
     ap.add_argument("--alpha", type=float, default=0.01)
@@ -59,9 +67,20 @@ def main():
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
 
+    if args.aggregate:
+        particles = f'aggregate = "{pathlib.Path(args.aggregate).resolve()}"'
+    else:
+        # Formed in the run, as `rubble form` would (the shipped aggregates'
+        # recipe: scenarios/aggregates/bidisperse_500.toml).
+        particles = (f'distribution = "bidisperse"\ncount = {args.form}\n'
+                     'diameters = [5.0, 10.0]\n[formation]\ncollapse_shape_beta = 0.1')
     scenario = os.path.join(args.out, "strike.toml")
     with open(scenario, "w") as f:
-        f.write(SCENARIO.format(aggregate=pathlib.Path(args.aggregate).resolve(), u=args.u_impact,
+        # The paper's step for the N ~ 3000 aggregates' units; a formed small
+        # aggregate (smaller t0) takes the default, a fraction of the
+        # Hertz collision time at the impact speed.
+        dt = "dt_t0 = 2.66e-6" if args.aggregate else ""
+        f.write(SCENARIO.format(particles=particles, seed=args.seed, u=args.u_impact, dt=dt,
                                 polar=args.polar_angle, tau_end=args.tau_end,
                                 threads=args.threads))
     run = rubble.run_scenario(scenario, args.out, overwrite=True, log=print)

@@ -36,10 +36,10 @@ if(RUBBLE_BUILD_TESTS)
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RUBBLE_SOURCE_DIR=${PROJECT_SOURCE_DIR};RUBBLE_PROGRAM=$<TARGET_FILE:rubble>;MPLBACKEND=Agg")
 endif()
 if(RUBBLE_BUILD_TESTS)
-  # The plain-Python example must run (a short strike).
+  # The plain-Python example must run (a small formation and a short strike).
   add_test(NAME example_strike_py
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/strike.py
-      -o ${CMAKE_BINARY_DIR}/tests/example_strike_py --tau-end 5e-4
+      -o ${CMAKE_BINARY_DIR}/tests/example_strike_py --tau-end 5e-4 --form 80
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(example_strike_py PROPERTIES LABELS unit ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg")

@@ -46,7 +46,9 @@ def test_d_tau_cases_equals_rubble_analyze(recorded, tmp_path):
 def test_strike_example_equals_rubble_analyze(tmp_path):
     out = tmp_path / "strike"
     subprocess.run([sys.executable, str(SOURCE / "examples" / "strike.py"), "-o", str(out),
-                    "--tau-end", "4e-4"], env=ENV, check=True, capture_output=True)
+                    "--tau-end", "4e-4", "--aggregate",
+                    str(SOURCE / "scenarios" / "aggregates" / "bidisperse_500.h5")],
+                   env=ENV, check=True, capture_output=True)
     csv = np.loadtxt(out / "d_tau.csv", delimiter=",", skiprows=1)
     js, a = cli_analyze(out / "record.h5", tmp_path / "cli")
     np.testing.assert_array_equal(csv[:, 0], a["tau"])
