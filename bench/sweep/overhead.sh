@@ -2,6 +2,7 @@
 # The sweep machinery's cost per case and the speed-up of two ranks, measured
 # side by side on this machine (ratios only: the machine is shared).
 #   bench/sweep/overhead.sh [BUILD_DIR] [OUT_DIR] [CASES]
+# ROUNDS=R (default 3) repeats the whole comparison.
 # Cases: quickstart.toml (u_impact = 10 on the N = 500 aggregate, one
 # thread), CASES (default 12) identical realizations (the seed does not change
 # a run on an aggregate file). A case takes about a second, so with few cases
@@ -46,7 +47,7 @@ swept() {  # $1 tag, $2 launcher ("" or mpirun ...), rest: sweep options
   timed $launcher "$rubble" sweep "$out/cases.toml" -o "$out/sw$tag" --no-plots --quiet "$@"
 }
 ratio() { echo "$1 / $2" | bc -l | cut -c1-5; }
-for round in 1 2 3; do
+for round in $(seq 1 "${ROUNDS:-3}"); do
   read -r hw hc <<< "$(by_hand "$round")"
   read -r s1w s1c <<< "$(swept "j1_$round" "" --jobs 1)"
   read -r s2w s2c <<< "$(swept "j2_$round" "" --jobs 2)"
