@@ -158,7 +158,7 @@ void add_bench_render(CLI::App& bench) {
   cmd->add_option("--frames", o->frames, "Frames per configuration")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--out", o->out, "Keep the outputs in this folder (default: a temporary one)");
+  cmd->add_option("-o,--out", o->out, "Keep the outputs in this folder (default: a temporary one)");
   cmd->add_flag("--json", o->json, "One JSON object instead of the table");
   cmd->callback([o] {
     int w = 0, h = 0;

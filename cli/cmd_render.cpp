@@ -80,7 +80,7 @@ void add_render_command(CLI::App& app) {
       ->check(number_in(0, 1e300));
   cmd->add_option("--png-every", opt->png_every, "PNGs of every K-th frame (frame 0 first)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--out", opt->out,
+  cmd->add_option("-o,--out", opt->out,
                   "Output folder (default: out/render/<file stem>; for DIR/record.h5: "
                   "out/render/DIR)");
   cmd->add_option("--size", opt->size, "Image size WxH")->capture_default_str();
