@@ -214,8 +214,16 @@ void FramePipeline::submit(Scene scene, std::string png, bool to_movie) {
   std::unique_lock lock(m.mu);
   if (m.closing) throw Error("frame pipeline: submit() after finish()");
   m.cv.wait(lock, [&] { return m.stop || int(m.scenes.size()) < m.opt.queue; });
-  if (m.error) std::rethrow_exception(m.error);
-  if (m.stop) throw Error("frame pipeline: stopped");
+  if (m.error || m.stop) {
+    // Let the other stages settle first: a PNG that a writer took before
+    // the failure is complete on disk when the caller sees the error (and
+    // the unfinished movie is gone).
+    const std::exception_ptr error = m.error;
+    lock.unlock();
+    m.abandon();
+    if (error) std::rethrow_exception(error);
+    throw Error("frame pipeline: stopped");
+  }
   m.scenes.push_back({std::move(scene), std::move(png), to_movie});
   m.cv.notify_all();
 }

@@ -19,7 +19,8 @@
 // against ~30 ms for drawing and encoding together), hence two threads.
 //
 // Errors: the first exception of any stage stops the pipeline; submit() and
-// finish() rethrow it (prefixed with the stage). PNGs written before it stay;
+// finish() rethrow it (prefixed with the stage), once the other stages have
+// stopped: PNGs that a writer took before it are complete and stay;
 // the movie, unfinished, is removed (VideoWriter writes PATH.partial and
 // renames it only when complete).
 #pragma once
