@@ -17,4 +17,18 @@ void add_reproduce_command(CLI::App& app);  // cmd_reproduce.cpp
 void add_sweep_command(CLI::App& app);      // cmd_sweep.cpp
 void add_export_command(CLI::App& app);     // cmd_export.cpp
 
+// Every subcommand above, in the order `rubble --help` lists them (the
+// program and the command-line fuzzer register the same set).
+inline void add_all_commands(CLI::App& app) {
+  add_run_command(app);
+  add_form_command(app);
+  add_collide_command(app);
+  add_render_command(app);
+  add_analyze_command(app);
+  add_bench_command(app);
+  add_reproduce_command(app);
+  add_sweep_command(app);
+  add_export_command(app);
+}
+
 }  // namespace rubble::cli

@@ -49,15 +49,7 @@ int main(int argc, char** argv) {
       "rubble"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "rubble " RUBBLE_VERSION);
-  rubble::cli::add_run_command(app);
-  rubble::cli::add_form_command(app);
-  rubble::cli::add_collide_command(app);
-  rubble::cli::add_render_command(app);
-  rubble::cli::add_analyze_command(app);
-  rubble::cli::add_bench_command(app);
-  rubble::cli::add_reproduce_command(app);
-  rubble::cli::add_sweep_command(app);
-  rubble::cli::add_export_command(app);
+  rubble::cli::add_all_commands(app);
 
   if (argc <= 1) {
     std::fputs(app.help().c_str(), stdout);

@@ -46,15 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (args.size() > 64) return 0;
   CLI::App app{"rubble", "rubble"};
   app.require_subcommand(1);
-  rubble::cli::add_run_command(app);
-  rubble::cli::add_form_command(app);
-  rubble::cli::add_collide_command(app);
-  rubble::cli::add_render_command(app);
-  rubble::cli::add_analyze_command(app);
-  rubble::cli::add_bench_command(app);
-  rubble::cli::add_reproduce_command(app);
-  rubble::cli::add_sweep_command(app);
-  rubble::cli::add_export_command(app);
+  rubble::cli::add_all_commands(app);
   silence(app);
   // CLI11 takes the arguments in reverse order.
   std::vector<std::string> rev(args.rbegin(), args.rend());

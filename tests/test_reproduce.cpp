@@ -11,6 +11,7 @@
 #include "cli_util.hpp"
 #include "progress.hpp"
 #include "reproduce.hpp"
+#include "rubble/record.hpp"
 #include "rubble/scenario.hpp"
 
 namespace fs = std::filesystem;
@@ -174,9 +175,12 @@ TEST(Reproduce, QuickSurfaceImpactRunsAnalysesAndDraws) {
   ASSERT_TRUE(c.ran) << c.skipped;
   EXPECT_EQ(c.particles, 500);
   EXPECT_GE(c.metrics.size(), 4u);
-  // The shipped aggregate's filling fraction is 0.814 (formation log of
-  // bidisperse_500, formed with collapse_shape_beta = 0.1).
-  EXPECT_NEAR(c.structure.filling_fraction, 0.814, 0.01);
+  // Frame 0 is the aggregate as formed: its filling fraction is the one
+  // `rubble form` measured and stored (extra.filling_fraction, "%.6f").
+  const rubble::RecordReader agg(std::string(RUBBLE_SOURCE_DIR) +
+                                 "/scenarios/aggregates/bidisperse_500.h5");
+  EXPECT_NEAR(c.structure.filling_fraction, std::stod(agg.meta().extra.at("filling_fraction")),
+              1e-6);
   // The response has left the impacted particle by the last frame.
   EXPECT_GT(c.metrics.back().moving, 1);
   EXPECT_GT(c.metrics.back().D, 0);

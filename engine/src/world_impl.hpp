@@ -143,6 +143,7 @@ struct World::Impl : ParticleArrays {
   // The stages of step() (world_step.cpp reads as their list).
   // The kick and drift opening a step (ParticlePass::kOpen).
   Drift open_step();
+  void ensure_present_forces();  // the forces of the present state, if stale
   // The forces at the current positions and the particle pass that uses
   // them (kForces, kClose or kCloseAndOpen); the drift of kCloseAndOpen.
   std::optional<Drift> evaluate_forces(const std::optional<Drift>& drift, double dt_history,

@@ -50,19 +50,20 @@ void World::step() {
   step(1);
 }
 
+void World::Impl::ensure_present_forces() {
+  // Forces of the current state, needed for the first kick (after creation,
+  // particle changes or a velocity impulse). Springs do not advance: no time
+  // has passed. Gravity is refreshed whole (its cache may be stale). A
+  // failure leaves forces_current false (it is set only at the end).
+  if (forces_current) return;
+  gravity_phase = -1;
+  evaluate_forces(std::nullopt, 0.0, true, ParticlePass::kForces);
+}
+
 void World::warm_up() {
   Impl& w = *impl_;
-  if (!w.forces_current) {
-    // Exactly the evaluation step() opens with (forces of the present
-    // state): step() then skips it.
-    w.gravity_phase = -1;
-    try {
-      w.evaluate_forces(std::nullopt, 0.0, true, ParticlePass::kForces);
-    } catch (...) {
-      w.forces_current = false;
-      throw;
-    }
-  }
+  // Exactly the evaluation step() opens with: step() then skips it.
+  w.ensure_present_forces();
   // The OpenMP team of def.threads (its first region allocates it).
   int started = 0;
 #pragma omp parallel num_threads(w.def.threads) if (w.def.threads > 1) reduction(+ : started)
@@ -73,13 +74,7 @@ void World::warm_up() {
 void World::step(int count) {
   if (count <= 0) return;
   Impl& w = *impl_;
-  // Forces of the current state are needed for the first kick (after
-  // creation, particle changes or a velocity impulse). Springs do not advance:
-  // no time has passed. Gravity is refreshed (its cache may be stale).
-  if (!w.forces_current) {
-    w.gravity_phase = -1;
-    w.evaluate_forces(std::nullopt, 0.0, true, ParticlePass::kForces);
-  }
+  w.ensure_present_forces();
   const bool sliced = w.sliced_gravity();
   std::optional<Drift> drift = w.open_step();
   try {

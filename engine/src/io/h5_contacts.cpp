@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <mutex>
+#include <string>
 
 #include "rubble/error.hpp"
 
@@ -49,30 +50,30 @@ Id contact_memory_type() {
   return t;
 }
 
-Id contact_file_type() {
+namespace {
+
+// The members one after another, no padding, each of type m.*type.
+Id packed_contact_type(hid_t Member::*type, const char* what) {
   const Where w{"(memory)"};
   std::size_t size = 0;
-  for (const Member& m : contact_members()) size += H5Tget_size(m.ftype);
-  Id t(check(H5Tcreate(H5T_COMPOUND, size), w, "create the contact file type"));
+  for (const Member& m : contact_members()) size += H5Tget_size(m.*type);
+  Id t(check(H5Tcreate(H5T_COMPOUND, size), w, std::string("create the ") + what));
   std::size_t offset = 0;
   for (const Member& m : contact_members()) {
-    check_status(H5Tinsert(t, m.name, offset, m.ftype), w, "build the contact file type");
-    offset += H5Tget_size(m.ftype);
+    check_status(H5Tinsert(t, m.name, offset, m.*type), w, std::string("build the ") + what);
+    offset += H5Tget_size(m.*type);
   }
   return t;
 }
 
+}  // namespace
+
+Id contact_file_type() {
+  return packed_contact_type(&Member::ftype, "contact file type");
+}
+
 Id contact_packed_native_type() {
-  const Where w{"(memory)"};
-  std::size_t size = 0;
-  for (const Member& m : contact_members()) size += H5Tget_size(m.mtype);
-  Id t(check(H5Tcreate(H5T_COMPOUND, size), w, "create the packed contact type"));
-  std::size_t offset = 0;
-  for (const Member& m : contact_members()) {
-    check_status(H5Tinsert(t, m.name, offset, m.mtype), w, "build the packed contact type");
-    offset += H5Tget_size(m.mtype);
-  }
-  return t;
+  return packed_contact_type(&Member::mtype, "packed contact type");
 }
 
 void pack_contacts(std::span<const Contact> c, std::vector<unsigned char>& out) {
