@@ -146,5 +146,39 @@ TEST(RecordReader, IgnoresAFrameTheWriterDidNotFinish) {
   EXPECT_EQ(RecordReader(path).frame_count(), 5);
 }
 
+// The committed count is the one-element dataset /frames_flushed, rewritten
+// in place (never a root attribute, whose rewrite under SWMR changes the
+// root's dense attribute storage); records that kept it as a root
+// attribute still read.
+TEST(RecordReader, TheCommittedCountBoundsTheFramesInEitherForm) {
+  const std::string dir = test::temp_dir("committed");
+  const std::string path = write_record(dir, 5);
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  EXPECT_EQ(H5Aexists(f, "frames_flushed"), 0);
+  const hid_t d = H5Dopen2(f, "/frames_flushed", H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  std::int64_t v = -1;
+  ASSERT_GE(H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v), 0);
+  EXPECT_EQ(v, 5);
+  v = 3;
+  ASSERT_GE(H5Dwrite(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v), 0);
+  H5Dclose(d);
+  H5Fclose(f);
+  EXPECT_EQ(RecordReader(path).frame_count(), 3);
+
+  // The older form: no dataset, a root attribute.
+  const hid_t g = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(H5Ldelete(g, "/frames_flushed", H5P_DEFAULT), 0);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t a = H5Acreate2(g, "frames_flushed", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+  v = 2;
+  ASSERT_GE(H5Awrite(a, H5T_NATIVE_INT64, &v), 0);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Fclose(g);
+  EXPECT_EQ(RecordReader(path).frame_count(), 2);
+}
+
 }  // namespace
 }  // namespace rubble

@@ -64,7 +64,7 @@ def test_record_frames_match_h5py(recorded):
     result, _ = recorded
     rec = rubble.Record(result["record"])
     with h5py.File(result["record"], "r") as f:
-        n = int(f.attrs["frames_flushed"])
+        n = int(f["frames_flushed"][0])
         assert len(rec) == n
         np.testing.assert_array_equal(rec.times(), f["frames/time"][:n])
         for k in (0, n - 1):

@@ -33,8 +33,11 @@ inline constexpr FrameArray kFrameArrays[] = {
 };
 
 // Root attributes holding RecordMeta::extra are named "extra.<key>".
-// Root attribute "frames_flushed": frames completely on disk (see the writer).
-inline constexpr const char* kFramesFlushed = "frames_flushed";
+// Dataset "/frames_flushed", one int64: frames completely on disk (see the
+// writer). Records written before it kept the count as a root
+// attribute of the same name, which readers still accept.
+inline constexpr const char* kFramesFlushed = "/frames_flushed";
+inline constexpr const char* kFramesFlushedAttr = "frames_flushed";
 inline constexpr const char* kExtraPrefix = "extra.";
 
 }  // namespace rubble::io

@@ -168,10 +168,13 @@ RecordReader::RecordReader(const std::string& path) : impl_(std::make_unique<Imp
     r.contact_count.resize(frames);
   }
   // The writer's committed count bounds what a killed run left consistent.
-  if (h5::has_attr(f, io::kFramesFlushed)) {
-    const std::int64_t committed = h5::read_attr_int(f, "/", io::kFramesFlushed, w);
-    if (committed >= 0) frames = std::min(frames, static_cast<hsize_t>(committed));
+  std::int64_t committed = -1;
+  if (h5::exists(f, io::kFramesFlushed)) {
+    committed = h5::read_array<std::int64_t>(f, io::kFramesFlushed, 1, w, io::kRecordHint)[0];
+  } else if (h5::has_attr(f, io::kFramesFlushedAttr)) {  // records written before the dataset
+    committed = h5::read_attr_int(f, "/", io::kFramesFlushedAttr, w);
   }
+  if (committed >= 0) frames = std::min(frames, static_cast<hsize_t>(committed));
   r.frames = static_cast<int>(frames);
   r.checkpoint = h5::exists(f, "/checkpoint");
   // A running (or killed) record keeps its checkpoint in its own file.

@@ -7,8 +7,8 @@
 // once its structure exists, so it is only ever appended to, and HDF5
 // orders every flush so that the file on disk is consistent at all times
 // (an SWMR reader may look at any instant). Each frame is flushed and then
-// committed by rewriting the root attribute frames_flushed and flushing
-// again; readers take min(frames_flushed, every dataset's extent). The
+// committed by rewriting the one-element dataset /frames_flushed in place
+// and flushing again; readers take min(frames_flushed, every dataset's extent). The
 // checkpoint, which needs new objects, lives in its own file beside the
 // record, replaced whole by a rename; close() copies the record, adds the
 // last checkpoint to the copy and renames it to <path>. An existing record
@@ -129,10 +129,13 @@ void io::create_frames(RecordWriter::Impl& r) {
 }
 
 void io::start_swmr(RecordWriter::Impl& r) {
-  // SWMR writing refuses to start while an attribute is open; from then on
-  // no object or attribute is created, the datasets only grow.
+  // From the switch to SWMR writing on, no object or attribute is created
+  // and the datasets only grow, so the frame count's dataset is made here
+  // (contiguous, written at once: its storage exists before the switch).
   r.frames_flushed.reset();
-  h5::write_attr(r.file, io::kFramesFlushed, static_cast<std::int64_t>(r.frames), r.w);
+  const std::int64_t count[] = {r.frames};
+  h5::write_array<std::int64_t>(r.file, io::kFramesFlushed, count, r.w);
+  h5::write_unit(r.file, io::kFramesFlushed, "1", r.w);
   r.flush();
   h5::start_swmr_write(r.file, r.w);
   r.open_frames_flushed();

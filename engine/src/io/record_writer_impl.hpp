@@ -24,7 +24,7 @@ struct RecordWriter::Impl {
   std::int64_t last_step = -1;                  // step of the last appended frame
   h5::Id contact_mtype;                         // packed native compound type of rubble::Contact
   std::vector<unsigned char> contact_rows;      // packed rows of one frame (reused)
-  h5::Id frames_flushed;                        // root attribute: frames complete on disk
+  h5::Id frames_flushed;                        // dataset /frames_flushed: frames complete on disk
 
   h5::Appendable time, step;
   h5::Appendable arrays[std::size(io::kFrameArrays)];  // x, y, ... in kFrameArrays order
@@ -41,25 +41,30 @@ struct RecordWriter::Impl {
   }
   void flush() { h5::check_status(H5Fflush(file, H5F_SCOPE_LOCAL), w, "flush"); }
   // Commits the frame count after the frames' data and index are on disk:
-  // an in-place rewrite of one fixed-size attribute, so a kill during the
-  // preceding flush leaves the old count and never exposes a frame whose
-  // metadata reached the disk only in part.
+  // an in-place rewrite of the 8 raw bytes of a contiguous dataset, which
+  // touches no metadata, so a kill during the preceding flush leaves the
+  // old count and never exposes a frame whose metadata reached the disk
+  // only in part. (The count used to be a root attribute; with the root's
+  // ~50 attributes in dense storage, rewriting it under SWMR changed the
+  // attribute heap, and one kill in 500 left a root whose attributes could
+  // not be read.)
   void commit_frames() {
     const auto v = static_cast<std::int64_t>(frames);
-    h5::check_status(H5Awrite(frames_flushed, H5T_NATIVE_INT64, &v), w, "update frames_flushed");
+    h5::check_status(H5Dwrite(frames_flushed, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v),
+                     w, "update frames_flushed");
     flush();
   }
   void open_frames_flushed() {
-    frames_flushed =
-        h5::Id(h5::check(H5Aopen(file, io::kFramesFlushed, H5P_DEFAULT), w, "open frames_flushed"));
+    frames_flushed = h5::Id(
+        h5::check(H5Dopen2(file, io::kFramesFlushed, H5P_DEFAULT), w, "open frames_flushed"));
   }
 };
 
 namespace io {
 // Creates /frames (every dataset empty) in r.file for r.fields and r.n.
 void create_frames(RecordWriter::Impl& r);
-// Writes the frames_flushed attribute (r.frames), flushes and switches
-// r.file to SWMR writing, then reopens the attribute to commit frames with.
+// Writes the /frames_flushed dataset (r.frames), flushes and switches
+// r.file to SWMR writing, then reopens the dataset to commit frames with.
 void start_swmr(RecordWriter::Impl& r);
 // Removes the checkpoint files and temporary files an earlier run of the
 // record at `path` left (not the record or its .partial).
