@@ -1,5 +1,6 @@
 // cmd_run.cpp — `rubble run`: a scenario end to end (formation or aggregate,
 // impact, stepping, HDF5 record, renders).
+#include <algorithm>
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "commands.hpp"
@@ -99,6 +101,13 @@ void explain(const Scenario& sc, int threads) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / n;
   std::printf("estimate: %.3g ms per step on %d thread(s) -> %.1f s of stepping\n", 1e3 * per,
               plan.threads, per * static_cast<double>(plan.total_steps));
+}
+
+// Step threads of a run whose renders draw while it steps: all cores but
+// one (at least one).
+int live_render_step_threads() {
+  const int cores = static_cast<int>(std::thread::hardware_concurrency());
+  return std::max(1, cores - 1);
 }
 
 void print_outputs(const RenderOutputs& o) {
@@ -209,14 +218,27 @@ void add_run_command(CLI::App& app) {
       ->check(integer_in(0, kMaxRunSteps));
   cmd->callback([opt] {
     const Scenario sc = load_scenario(opt->scenario, opt->sets);
+    // The renders run while the world steps: each recorded frame goes to
+    // the renders' frame pipelines, which draw and encode on worker threads.
+    // A resumed or shortened run renders from the record afterwards (or not
+    // at all), as the frames before the resume are not stepped again.
+    const bool render = !opt->no_render && !sc.renders.empty();
+    const bool live = render && opt->resume.empty() && opt->from.empty() && opt->max_steps < 0;
+    // Beside live renders the step leaves them a core unless told otherwise
+    // (results do not depend on the thread count): stepping on every core,
+    // the step's barriers wait for the threads the renderer has taken
+    // (bench/results/bench_render.txt).
+    const int threads = live && opt->threads == 0 && sc.run.threads == 0
+                            ? live_render_step_threads()
+                            : opt->threads;
     if (opt->explain) {
-      explain(sc, opt->threads);
+      explain(sc, threads);
       return;
     }
     RunOptions ro;
     ro.out_dir = opt->out;
     ro.overwrite = opt->force;
-    ro.threads = opt->threads;
+    ro.threads = threads;
     ro.resume = opt->resume;
     ro.from_record = opt->from;
     ro.from_frame = opt->frame;
@@ -230,12 +252,6 @@ void add_run_command(CLI::App& app) {
       if (!progress) progress = std::make_unique<Progress>("run", total);
       progress->update(k, t);
     };
-    // The renders run while the world steps: each recorded frame goes to
-    // the renders' frame pipelines, which draw and encode on worker threads.
-    // A resumed or shortened run renders from the record afterwards (or not
-    // at all), as the frames before the resume are not stepped again.
-    const bool render = !opt->no_render && !sc.renders.empty();
-    const bool live = render && opt->resume.empty() && opt->from.empty() && opt->max_steps < 0;
     LiveRenders renders(
         sc, opt->out.empty() ? (std::filesystem::path("out") / sc.name).string() : opt->out,
         opt->force);
