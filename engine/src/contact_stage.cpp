@@ -127,6 +127,11 @@ double World::Impl::contacts_then_particles(ContactRun& run, ParticlePass pass) 
     const int t = omp_get_thread_num();
     if (t == 0) team = nt;
     for (int c = t; c < chunks; c += nt) contact_chunk(run, c);
+    if (run.gravity_slice) {
+      const auto t0 = Clock::now();
+      evaluate_slice_in_team();
+      if (t == 0) run.gravity_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    }
 #pragma omp barrier
     // With two chunks the one move is made by the thread that wrote them
     // (its cache holds them).

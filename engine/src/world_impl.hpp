@@ -87,6 +87,11 @@ struct ContactRun {
   std::span<const Broadphase::Pair> pairs;
   std::span<const Contact> prev;  // the last contacts, merge-joined for the history
   KernelOutput outs[ContactPartition::kMaxChunks];
+  // The team also evaluates the step's gravity slice (prepared by
+  // World::Impl::prepare_slice_in_team), after its contact chunks; the
+  // first thread's seconds in it.
+  bool gravity_slice = false;
+  double gravity_s = 0;
 };
 
 ForceSchedule choose_schedule(const WorldDef& def);
@@ -149,6 +154,13 @@ struct World::Impl : ParticleArrays {
   std::optional<Drift> evaluate_forces(const std::optional<Drift>& drift, double dt_history,
                                        bool refresh_gravity, ParticlePass pass);
   void refresh_gravity(GravitySideWork side);
+  // Sliced gravity between builds on a team of `team` threads: true (and
+  // the slice prepared for run.gravity_slice) if this step's slice can run
+  // in the contact pass's team; else refresh_gravity() runs it.
+  bool prepare_slice_in_team(int team);
+  GravityInput gravity_input() const;
+  GravitySlice current_slice() const;  // the slice of gravity_phase > 0
+  void evaluate_slice_in_team();       // every thread of the team
   void update_broadphase(const std::optional<Drift>& drift);
   // The contact stage in one chunk, on the calling thread (contact_stage.cpp).
   void contacts_in_one_chunk(double dt_history, bool bodies_packed);

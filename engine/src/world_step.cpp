@@ -157,25 +157,36 @@ std::optional<Drift> World::Impl::evaluate_forces(const std::optional<Drift>& dr
     stage_times.contacts += side.contacts_s;
     stage_times.gravity += std::max(0.0, both - side.broadphase_s - side.contacts_s);
   } else {
-    // Gravity first (it does not depend on the contacts): then a failing
-    // contact stage leaves the same refreshed gravity as the side path, and
-    // the contact pass's team can go on to the particle pass (a two-thread
-    // contacts-only step ~4% faster, measured).
+    // Gravity before the contact pass (it does not depend on the contacts):
+    // then a failing contact stage leaves the same refreshed gravity as the
+    // side path, and the contact pass's team can go on to the particle pass
+    // (a two-thread contacts-only step ~4% faster, measured).
     auto t = Clock::now();
-    if (refresh) refresh_gravity({});
-    stage_times.gravity += seconds_since(t);
-    t = Clock::now();
     update_broadphase(drift);
     stage_times.broadphase += seconds_since(t);
     t = Clock::now();
     ContactRun run;
     begin_contacts(run, dt_history, drift.has_value(), ContactPartition::kMaxChunks);
+    const double begin_s = seconds_since(t);
+    // Between two builds, a sliced step's gravity runs in the contact
+    // pass's team: one parallel region (and barrier) less per step. Neither
+    // the broadphase nor begin_contacts() throws, so gravity after them
+    // leaves the same state as gravity first.
+    t = Clock::now();
+    run.gravity_slice = refresh && run.chunks > 1 && prepare_slice_in_team(run.chunks);
+    if (refresh && !run.gravity_slice) refresh_gravity({});
+    stage_times.gravity += seconds_since(t);
+    stage_times.contacts += begin_s;
+    t = Clock::now();
     if (run.chunks > 1) {
-      // The particle pass ran in the contact pass's team; its time (on the
-      // first thread) counts as integration.
+      // The particle pass (and the gravity slice) ran in the contact pass's
+      // team; their times (on the first thread) count as integration and
+      // gravity.
       const double particles_s = contacts_then_particles(run, pass);
-      stage_times.contacts += std::max(0.0, seconds_since(t) - particles_s);
+      if (run.gravity_slice) gravity_tree.finish_slice();
+      stage_times.contacts += std::max(0.0, seconds_since(t) - particles_s - run.gravity_s);
       stage_times.integrate += particles_s;
+      stage_times.gravity += run.gravity_s;
       forces_current = true;
       return pass == ParticlePass::kCloseAndOpen ? std::optional<Drift>(Drift{escaped})
                                                  : std::nullopt;
@@ -204,26 +215,52 @@ void World::Impl::update_broadphase(const std::optional<Drift>& drift) {
   counters.proxy_moves += moved;
 }
 
+GravityInput World::Impl::gravity_input() const {
+  const auto sz = static_cast<std::size_t>(n);
+  return GravityInput{std::span<const double>(x.data(), sz), std::span<const double>(y.data(), sz),
+                      std::span<const double>(mass.data(), sz),
+                      std::span<const double>(radius.data(), sz), def.gravitational_constant};
+}
+
+GravitySlice World::Impl::current_slice() const {
+  // Slots of a cycle: 2k - 1 interleaved ones; the build step (phase 0)
+  // evaluates one, every other step two, so that sorting and building the
+  // tree (~1/9 of a full evaluation at N = 3000, measured with `rubble
+  // bench step --ab-sliced`) roughly fills the build step's missing slot.
+  return {.begin = 2 * gravity_phase - 1,
+          .end = 2 * gravity_phase + 1,
+          .count = 2 * def.effects.gravity_every - 1,
+          .build = false};
+}
+
+bool World::Impl::prepare_slice_in_team(int team) {
+  if (!sliced_gravity() || gravity_phase <= 0 || !tree_valid || tree_rebuild || team < 2) {
+    return false;
+  }
+  const auto sz = static_cast<std::size_t>(n);
+  gravity_tree.prepare_slice(gravity_input(), def.effects.tree_theta,
+                             std::span<double>(gax.data(), sz), std::span<double>(gay.data(), sz),
+                             def.threads, current_slice());
+  return true;
+}
+
+void World::Impl::evaluate_slice_in_team() {
+  const auto sz = static_cast<std::size_t>(n);
+  gravity_tree.evaluate_slice_in_team(gravity_input(), std::span<double>(gax.data(), sz),
+                                      std::span<double>(gay.data(), sz), current_slice());
+}
+
 void World::Impl::refresh_gravity(GravitySideWork side) {
   const Effects& e = def.effects;
   if (e.gravity != GravityMode::kSelf) return;
   const auto sz = static_cast<std::size_t>(n);
-  const GravityInput in{std::span<const double>(x.data(), sz),
-                        std::span<const double>(y.data(), sz),
-                        std::span<const double>(mass.data(), sz),
-                        std::span<const double>(radius.data(), sz), def.gravitational_constant};
+  const GravityInput in = gravity_input();
   const std::span<double> ax(gax.data(), sz), ay(gay.data(), sz);
   if (e.gravity_method == GravityMethod::kDirect) {
     gravity_direct(in, ax, ay, def.threads);
   } else if (!sliced_gravity()) {
     gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads, side);
   } else {
-    // Slots of a cycle: 2k - 1 interleaved ones; the build step (phase 0)
-    // evaluates one, every other step two, so that sorting and building
-    // the tree (~1/9 of a full evaluation at N = 3000, measured with
-    // `rubble bench step --ab-sliced`) roughly fills the build step's
-    // missing slot.
-    const int slots = 2 * e.gravity_every - 1;
     if (gravity_phase > 0 && tree_valid) {
       if (tree_rebuild) {
         // Restored between two builds: the tree of the stored positions.
@@ -233,11 +270,7 @@ void World::Impl::refresh_gravity(GravitySideWork side) {
         gravity_tree.build(built, e.tree_theta);
         tree_rebuild = false;
       }
-      gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads, side,
-                                 {.begin = 2 * gravity_phase - 1,
-                                  .end = 2 * gravity_phase + 1,
-                                  .count = slots,
-                                  .build = false});
+      gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads, side, current_slice());
       return;  // a slice: the cycle's refresh was counted at its build
     }
     // A build: slice 0 of a cycle, or all slices (gravity_phase -1, or no
@@ -247,8 +280,9 @@ void World::Impl::refresh_gravity(GravitySideWork side) {
     std::copy(y.begin(), y.begin() + n, tree_y.begin());
     tree_valid = true;
     tree_rebuild = false;
-    gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads, side,
-                               {.begin = 0, .end = 1, .count = all ? 1 : slots, .build = true});
+    gravity_tree.accelerations(
+        in, e.tree_theta, ax, ay, def.threads, side,
+        {.begin = 0, .end = 1, .count = all ? 1 : 2 * e.gravity_every - 1, .build = true});
   }
   ++counters.gravity_evaluations;
 }

@@ -109,6 +109,18 @@ class GravityTree {
   void accelerations(const GravityInput& in, double theta, std::span<double> ax,
                      std::span<double> ay, int threads, GravitySideWork side = {},
                      GravitySlice slice = {});
+  // A slice without build evaluated by a team the caller has opened (World
+  // runs it in its contact pass's team, one parallel region less per step),
+  // with the same results as accelerations(): prepare_slice() before the
+  // region (checks as accelerations(); moves the targets to `in`), then
+  // every thread of the team calls evaluate_slice_in_team() (a worksharing
+  // loop without a closing barrier: synchronise before reading ax, ay),
+  // then finish_slice() after the region (stats).
+  void prepare_slice(const GravityInput& in, double theta, std::span<double> ax,
+                     std::span<double> ay, int threads, GravitySlice slice);
+  void evaluate_slice_in_team(const GravityInput& in, std::span<double> ax, std::span<double> ay,
+                              GravitySlice slice);
+  void finish_slice();
   // Sorts and builds the tree of `in` without evaluating anything (a world
   // restored between two builds rebuilds the tree its slices use).
   void build(const GravityInput& in, double theta);

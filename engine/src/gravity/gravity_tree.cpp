@@ -72,9 +72,10 @@ void GravityTree::build(const GravityInput& in, double theta) {
   t.built = true;
 }
 
-void GravityTree::accelerations(const GravityInput& in, double theta, std::span<double> ax,
-                                std::span<double> ay, int threads, GravitySideWork side,
-                                GravitySlice slice) {
+namespace {
+
+void check_call(const GravityInput& in, double theta, std::span<double> ax, std::span<double> ay,
+                int threads, GravitySlice slice) {
   const std::size_t n = in.x.size();
   if (in.y.size() != n || in.mass.size() != n || in.radius.size() != n || ax.size() < n ||
       ay.size() < n) {
@@ -90,6 +91,41 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
                 std::to_string(slice.end) + ") of " + std::to_string(slice.count) +
                 ": needs 0 <= begin < end <= count");
   }
+  if (n > UINT32_MAX / 2) throw Error("GravityTree::accelerations: too many particles");
+}
+
+}  // namespace
+
+// Every thread of the team: the groups of the slice, no closing barrier.
+void GravityTree::Impl::evaluate_groups(double g, std::span<double> ax, std::span<double> ay,
+                                        GravitySlice slice) {
+  switch (expansion_order) {
+    case 2:
+      evaluate<2>(g, ax, ay, slice);
+      break;
+    case 3:
+      evaluate<3>(g, ax, ay, slice);
+      break;
+    default:
+      evaluate<4>(g, ax, ay, slice);
+      break;
+  }
+}
+
+void GravityTree::Impl::gather_stats() {
+  stats.nodes = static_cast<int>(node_count);
+  stats.leaves = static_cast<int>(leaf_count);
+  for (const auto& s : scratch) {
+    stats.cell_interactions += s.cell_terms;
+    stats.pair_interactions += s.pair_terms;
+  }
+}
+
+void GravityTree::accelerations(const GravityInput& in, double theta, std::span<double> ax,
+                                std::span<double> ay, int threads, GravitySideWork side,
+                                GravitySlice slice) {
+  check_call(in, theta, ax, ay, threads, slice);
+  const std::size_t n = in.x.size();
   Impl& t = *impl_;
   if (!slice.build && !(n > 0 && t.built && t.particles == n)) {
     throw Error("GravityTree::accelerations: a slice without build needs a tree of " +
@@ -101,7 +137,6 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
     if (side.fn != nullptr) side.fn(side.context);
     return;
   }
-  if (n > UINT32_MAX / 2) throw Error("GravityTree::accelerations: too many particles");
   t.reserve(n);
   t.reserve_threads(threads);
 
@@ -123,35 +158,40 @@ void GravityTree::accelerations(const GravityInput& in, double theta, std::span<
         t.build(0, 0, static_cast<std::uint32_t>(n), theta, 1);
         t.compact();
       } else {
-        // The tree's cells stay; targets and near sources move to now.
-        for (std::size_t k = 0; k < n; ++k) {
-          t.sx[k] = in.x[t.order[k]];
-          t.sy[k] = in.y[t.order[k]];
-        }
+        t.move_targets(in);
       }
       if (side.fn != nullptr && nt == 1) side.fn(side.context);
     } else if (omp_get_thread_num() == 1 && side.fn != nullptr) {
       side.fn(side.context);
     }
 #pragma omp barrier
-    switch (t.expansion_order) {
-      case 2:
-        t.evaluate<2>(g, ax, ay, slice);
-        break;
-      case 3:
-        t.evaluate<3>(g, ax, ay, slice);
-        break;
-      default:
-        t.evaluate<4>(g, ax, ay, slice);
-        break;
-    }
+    t.evaluate_groups(g, ax, ay, slice);
   }
-  t.stats.nodes = static_cast<int>(t.node_count);
-  t.stats.leaves = static_cast<int>(t.leaf_count);
-  for (const auto& s : t.scratch) {
-    t.stats.cell_interactions += s.cell_terms;
-    t.stats.pair_interactions += s.pair_terms;
+  t.gather_stats();
+}
+
+void GravityTree::prepare_slice(const GravityInput& in, double theta, std::span<double> ax,
+                                std::span<double> ay, int threads, GravitySlice slice) {
+  check_call(in, theta, ax, ay, threads, slice);
+  const std::size_t n = in.x.size();
+  Impl& t = *impl_;
+  if (slice.build || !(n > 0 && t.built && t.particles == n)) {
+    throw Error("GravityTree::prepare_slice: needs a slice without build of a tree of " +
+                std::to_string(n) + " particles built before");
   }
+  t.stats = {};
+  t.reserve_threads(threads);
+  for (auto& s : t.scratch) s.cell_terms = s.pair_terms = 0;
+  t.move_targets(in);
+}
+
+void GravityTree::evaluate_slice_in_team(const GravityInput& in, std::span<double> ax,
+                                         std::span<double> ay, GravitySlice slice) {
+  impl_->evaluate_groups(in.gravitational_constant, ax, ay, slice);
+}
+
+void GravityTree::finish_slice() {
+  impl_->gather_stats();
 }
 
 }  // namespace rubble

@@ -270,7 +270,18 @@ struct GravityTree::Impl {
             std::size_t& n_cells, std::size_t& n_particles) const;
   template <int Order>
   void evaluate(double g, std::span<double> ax, std::span<double> ay, GravitySlice slice);
-  bool built = false;  // the tree matches `particles` (sort and build ran)
+  // evaluate<expansion_order>: every thread of a team, no closing barrier.
+  void evaluate_groups(double g, std::span<double> ax, std::span<double> ay, GravitySlice slice);
+  // Targets and near sources to the positions of `in` (a slice between
+  // builds: the tree's cells stay).
+  void move_targets(const GravityInput& in) {
+    for (std::size_t k = 0; k < particles; ++k) {
+      sx[k] = in.x[order[k]];
+      sy[k] = in.y[order[k]];
+    }
+  }
+  void gather_stats();  // stats' totals from the threads' scratch
+  bool built = false;   // the tree matches `particles` (sort and build ran)
 };
 
 }  // namespace rubble
