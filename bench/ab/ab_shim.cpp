@@ -60,7 +60,7 @@ struct TreeCase {
 extern "C" {
 
 // The aggregate (times `tiles`), its effects as rubble bench step sets them
-// (tree gravity at theta = 0.5 every step, or none; no drag) and its
+// (tree gravity at theta = 0.5 every step, sliced over 5, or none; no drag) and its
 // farthest particle struck towards the centre of mass at 0.05 m/s.
 void* ab_world_make(const char* path, int threads, int gravity, int tiles) {
   World base = load_checkpoint(path, threads);
@@ -72,6 +72,12 @@ void* ab_world_make(const char* path, int threads, int gravity, int tiles) {
   e.gravity_method = static_cast<GravityMethod>(1);
   e.tree_theta = 0.5;
   e.gravity_every = 1;
+  // 2: the scenario default's tree every 5 steps, sliced (revisions with
+  // Effects::gravity_sliced only).
+  if (gravity == 2) {
+    e.gravity_every = 5;
+    e.gravity_sliced = true;
+  }
   e.viscous_damping = 0;
   w->set_effects(e);
   const StateView s = w->state();
