@@ -107,6 +107,7 @@ endif()
 
 add_subdirectory(engine)
 if(NOT RUBBLE_ENGINE_ONLY)
+  add_subdirectory(console)
   add_subdirectory(render)
   add_subdirectory(cli)
 endif()

@@ -42,9 +42,9 @@
 #include "bench_accuracy.hpp"
 #include "bench_commands.hpp"
 #include "rubble/accuracy.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/runner.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -208,7 +208,7 @@ void add_bench_accuracy(CLI::App& bench) {
                   "Aggregate (.h5) to impact (default: scenarios/aggregates/bidisperse_3000.h5, "
                   "or _500 with --quick or when missing)");
   cmd->add_option("--threads", opts->threads, "Worker threads")
-      ->check(integer_in(1, kMaxThreads))
+      ->check(console::integer_in(1, kMaxThreads))
       ->capture_default_str();
   cmd->add_option("--repeat", opts->repeat,
                   "Timing repetitions per setting, the minimum is kept (0: 1 quick, 2 full)")

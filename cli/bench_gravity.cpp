@@ -25,10 +25,10 @@
 #include "bench_commands.hpp"
 #include "gravity/naive_fastmath.hpp"
 #include "gravity/test_aggregate.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/gravity.hpp"
 #include "rubble/runner.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -230,7 +230,7 @@ void add_bench_gravity(CLI::App& bench) {
       "gravity", "Time per evaluation of direct and tree gravity, and the tree's force error");
   cmd->add_option("--n", opts->n, "Particles in the disk-shaped aggregate")->capture_default_str();
   cmd->add_option("--threads", opts->threads, "Worker threads")
-      ->check(integer_in(1, kMaxThreads))
+      ->check(console::integer_in(1, kMaxThreads))
       ->capture_default_str();
   cmd->add_option("--order", opts->order, "Tree expansion order (2 = quadrupole, 4 default)")
       ->capture_default_str();

@@ -51,12 +51,12 @@
 #include "bench_commands.hpp"
 #include "bench_lammps.hpp"
 #include "gravity/test_aggregate.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/runner.hpp"
 #include "rubble/world.hpp"
 #include "rubble/world_analysis.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -488,7 +488,7 @@ void add_bench_step(CLI::App& bench) {
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--threads", opts->threads, "Worker threads (one configuration each)")
-      ->check(integer_in(1, kMaxThreads))
+      ->check(console::integer_in(1, kMaxThreads))
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--steps", opts->steps, "Timed steps per configuration")->capture_default_str();

@@ -9,10 +9,10 @@
 
 #include "commands.hpp"
 #include "output_folder.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
 #include "rubble/record_analysis.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -81,41 +81,41 @@ void add_analyze_command(CLI::App& app) {
       "Output folder (default: out/analyze/<file stem>; for DIR/record.h5: out/analyze/DIR)");
   cmd->add_flag("--json", opt->json, "Print one JSON object instead of the summary");
   cmd->add_option("--alpha", a.alpha, "D(tau): u_th = alpha * u_impact")
-      ->check(number_in(0, 1, true))
+      ->check(console::number_in(0, 1, true))
       ->capture_default_str();
   cmd->add_option("--u-threshold", a.u_threshold,
                   "D(tau): absolute u_th (v0 units), overrides --alpha")
-      ->check(number_in(0, 1e12, true));
+      ->check(console::number_in(0, 1e12, true));
   cmd->add_option("--chain-fraction", a.chain_fraction,
                   "Force chains: top fraction of pre-impact |Tr(sigma0)|")
-      ->check(number_in(0, 0.999))
+      ->check(console::number_in(0, 0.999))
       ->capture_default_str();
   cmd->add_option("--s1", a.s1, "eta: S1 = top fraction of pre-impact |Tr|")
-      ->check(number_in(0.001, 1))
+      ->check(console::number_in(0.001, 1))
       ->capture_default_str();
   cmd->add_option("--s2", a.s2, "eta: S2 = top fraction of dynamic shear max(|s12|, |s21|)")
-      ->check(number_in(0.001, 1))
+      ->check(console::number_in(0.001, 1))
       ->capture_default_str();
   cmd->add_option("--window-t0", a.window_t0, "u_w: T in t0 units")
-      ->check(number_in(0, 1000, true))
+      ->check(console::number_in(0, 1000, true))
       ->capture_default_str();
   cmd->add_option("--bin-width", a.bin_width, "Chain speeds: distance bin width (l0 units)")
-      ->check(number_in(0, 1e6, true))
+      ->check(console::number_in(0, 1e6, true))
       ->capture_default_str();
   cmd->add_option("--trace-threshold", a.trace_threshold, "P(|Tr(sigma0)| > this)")
-      ->check(number_in(0, 1e300))
+      ->check(console::number_in(0, 1e300))
       ->capture_default_str();
   cmd->add_option("--histogram-bins", a.histogram_bins, "|Tr| histogram bins")
-      ->check(integer_in(1, 100000))
+      ->check(console::integer_in(1, 100000))
       ->capture_default_str();
   cmd->add_option("--impact-particle", a.impact_particle,
                   "Impacted particle (default: record attribute extra.impact.target, else guessed)")
-      ->check(integer_in(0, 2147483647));
+      ->check(console::integer_in(0, 2147483647));
   cmd->add_option("--impact-direction", a.impact_direction, "Impact direction X Y")
       ->expected(2)
-      ->check(number_in(-1e300, 1e300));
+      ->check(console::number_in(-1e300, 1e300));
   cmd->add_option("--u-impact", a.u_impact, "Impact speed in v0 units")
-      ->check(number_in(0, 1e12, true));
+      ->check(console::number_in(0, 1e12, true));
   cmd->callback([opt] { run_analyze(*opt); });
 }
 

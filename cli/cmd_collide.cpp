@@ -6,9 +6,9 @@
 
 #include "commands.hpp"
 #include "rubble/binary_collision.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/material.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -25,19 +25,19 @@ void add_collide_command(CLI::App& app) {
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("--d1", opt->d1, "Diameter of sphere 1 (m)")
-      ->check(number_in(0, 1e6, true))
+      ->check(console::number_in(0, 1e6, true))
       ->capture_default_str();
   cmd->add_option("--d2", opt->d2, "Diameter of sphere 2 (m)")
-      ->check(number_in(0, 1e6, true))
+      ->check(console::number_in(0, 1e6, true))
       ->capture_default_str();
   cmd->add_option("--speed", opt->speed, "Relative approach speed (m/s)")
-      ->check(number_in(0, 1e6, true))
+      ->check(console::number_in(0, 1e6, true))
       ->capture_default_str();
   cmd->add_option("--restitution", opt->restitution, "Restitution eps_n = eps_s in (0, 1]")
-      ->check(number_in(0, 1, true))
+      ->check(console::number_in(0, 1, true))
       ->capture_default_str();
   cmd->add_option("--steps-per-contact", opt->steps, "dt = Hertz time / this")
-      ->check(number_in(1, 1e6))
+      ->check(console::number_in(1, 1e6))
       ->capture_default_str();
   cmd->add_flag("--json", opt->json, "Print one JSON object");
   cmd->callback([opt] {

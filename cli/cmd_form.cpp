@@ -5,13 +5,13 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "progress.hpp"
 #include "rubble/aggregate.hpp"
+#include "rubble/console/progress.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
 #include "rubble/record.hpp"
 #include "rubble/runner.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -67,7 +67,7 @@ void add_form_command(CLI::App& app) {
   cmd->add_option("-o,--output", opt->out, "Aggregate file to write (.h5)")->required();
   cmd->add_flag("--force", opt->force, "Replace an existing output file");
   cmd->add_option("--threads", opt->threads, "Worker threads (default: all cores)")
-      ->check(integer_in(0, kMaxThreads));
+      ->check(console::integer_in(0, kMaxThreads));
   cmd->add_option("--renumber", opt->renumber,
                   "Instead of forming: write this aggregate (.h5) with its particles numbered "
                   "in spatial order, as a formation numbers them");
@@ -90,7 +90,7 @@ void add_form_command(CLI::App& app) {
     }
     const int threads = opt->threads > 0 ? opt->threads : 0;
     FormationReport report;
-    Progress progress("form", 0);
+    console::Progress progress("form", 0);
     World w = form_aggregate(
         sc,
         threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),

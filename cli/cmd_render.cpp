@@ -7,10 +7,10 @@
 #include "commands.hpp"
 #include "output_folder.hpp"
 #include "record_render.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
 #include "rubble/render/layers.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -77,7 +77,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--frames", opt->frames,
                   "PNGs of these frames: 0,5,10 or 0-20 or all (default); the movie has all");
   cmd->add_option("--taus", opt->taus, "PNGs of the frames nearest these tau values")
-      ->check(number_in(0, 1e300));
+      ->check(console::number_in(0, 1e300));
   cmd->add_option("--png-every", opt->png_every, "PNGs of every K-th frame (frame 0 first)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("-o,--out", opt->out,
@@ -87,7 +87,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--name", opt->name, "Output stem: NAME_NNNN.png, NAME.mp4")
       ->capture_default_str();
   cmd->add_option("--fps", opt->fps, "Movie frame rate")
-      ->check(integer_in(1, 240))
+      ->check(console::integer_in(1, 240))
       ->capture_default_str();
   cmd->add_option("--u-threshold", opt->u_threshold, "Speed layer: transparent below (v0 units)")
       ->capture_default_str();

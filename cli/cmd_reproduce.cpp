@@ -13,10 +13,10 @@
 
 #include "commands.hpp"
 #include "reproduce.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
 #include "rubble/runner.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -405,11 +405,11 @@ void add_reproduce_command(CLI::App& app) {
                   "Multiply every run's duration (shorter test runs)")
       ->capture_default_str();
   cmd->add_option("--threads", opt->threads, "Worker threads (default: all cores)")
-      ->check(integer_in(0, kMaxThreads));
+      ->check(console::integer_in(0, kMaxThreads));
   cmd->add_option("--realizations", opt->realizations,
                   "Independently formed bi-disperse aggregates the claims are measured on "
                   "(1: the shipped one; more are formed and cached under the work folder)")
-      ->check(integer_in(1, 1000))
+      ->check(console::integer_in(1, 1000))
       ->capture_default_str();
   cmd->add_option("--chain-speeds", opt->chain_speeds,
                   "u_impact values of the 1D-chain study (0: skip it)")

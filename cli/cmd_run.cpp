@@ -10,12 +10,12 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "progress.hpp"
 #include "record_render.hpp"
+#include "rubble/console/progress.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
 #include "rubble/runner.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -192,21 +192,21 @@ void add_run_command(CLI::App& app) {
       ->allow_extra_args(false);
   cmd->add_option("--threads", opt->threads,
                   "Worker threads (default: the scenario's, or all cores)")
-      ->check(integer_in(0, kMaxThreads));
+      ->check(console::integer_in(0, kMaxThreads));
   cmd->add_option("--resume", opt->resume, "Continue RECORD.h5 from its last checkpoint");
   cmd->add_option("--from", opt->from,
                   "Start a new run (in its own -o folder) from frame --frame of this record");
   cmd->add_option("--frame", opt->frame,
                   "With --from: the frame to start from (one the record keeps the state of: "
                   "[output] checkpoint_frames, or its last)")
-      ->check(integer_in(0, 1'000'000'000));
+      ->check(console::integer_in(0, 1'000'000'000));
   cmd->add_flag("--hash", opt->hash,
                 "Print 'state-hash <hex>' of the final state as the last line");
   cmd->add_flag("--explain", opt->explain, "Print what would run, without running");
   cmd->add_flag("--no-render", opt->no_render, "Skip the renders the scenario requests");
   cmd->add_option("--max-steps", opt->max_steps,
                   "Stop after this many steps (leaves a resumable record)")
-      ->check(integer_in(0, kMaxRunSteps));
+      ->check(console::integer_in(0, kMaxRunSteps));
   cmd->callback([opt] {
     const Scenario sc = load_scenario(opt->scenario, opt->sets);
     if (opt->explain) {
@@ -225,9 +225,9 @@ void add_run_command(CLI::App& app) {
     }
     ro.max_steps = opt->max_steps;
     ro.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
-    std::unique_ptr<Progress> progress;
+    std::unique_ptr<console::Progress> progress;
     ro.progress = [&progress](std::int64_t k, std::int64_t total, double t) {
-      if (!progress) progress = std::make_unique<Progress>("run", total);
+      if (!progress) progress = std::make_unique<console::Progress>("run", total);
       progress->update(k, t);
     };
     // The renders run while the world steps: each recorded frame goes to

@@ -9,7 +9,7 @@
 #include <string_view>
 
 #include "commands.hpp"
-#include "progress.hpp"
+#include "rubble/console/progress.hpp"
 #include "rubble/error.hpp"
 
 namespace {
@@ -78,16 +78,16 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const rubble::Error& e) {
     // After a progress line that stays on screen: the step it stopped at.
-    if (rubble::cli::Progress::line_open()) std::fputc('\n', stderr);
+    if (rubble::console::Progress::line_open()) std::fputc('\n', stderr);
     std::fprintf(stderr, "rubble: error: %s\n", e.what());
     return 1;
   } catch (const std::filesystem::filesystem_error& e) {
     // A path the system refuses (too long, not a folder, no permission).
-    if (rubble::cli::Progress::line_open()) std::fputc('\n', stderr);
+    if (rubble::console::Progress::line_open()) std::fputc('\n', stderr);
     std::fprintf(stderr, "rubble: error: %s\n", e.what());
     return 1;
   } catch (const std::exception& e) {
-    if (rubble::cli::Progress::line_open()) std::fputc('\n', stderr);
+    if (rubble::console::Progress::line_open()) std::fputc('\n', stderr);
     std::fprintf(stderr, "rubble: internal error: %s\n", e.what());
     return 2;
   }

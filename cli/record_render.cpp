@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <future>
 
-#include "progress.hpp"
 #include "rubble/analysis.hpp"
+#include "rubble/console/progress.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/record_analysis.hpp"
@@ -317,7 +317,7 @@ RenderOutputs render_record(const std::string& record_path, const RenderJob& job
 
 RenderOutputs render_record_with_progress(const std::string& label, const std::string& record_path,
                                           const RenderJob& job, const std::string& out_dir) {
-  Progress progress(label, 0, ProgressUnit::kFrames);
+  console::Progress progress(label, 0, console::ProgressUnit::kFrames);
   const RenderOutputs o = render_record(record_path, job, out_dir, [&](int k, int total) {
     progress.set_total(total);
     progress.update(k, 0);

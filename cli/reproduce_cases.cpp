@@ -8,9 +8,9 @@
 #include <memory>
 #include <sstream>
 
-#include "progress.hpp"
 #include "record_render.hpp"
 #include "reproduce.hpp"
+#include "rubble/console/progress.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/record_analysis.hpp"
@@ -175,9 +175,9 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   ro.log = [&](const std::string& m) {
     if (options.log) options.log("  " + spec.key + ": " + m);
   };
-  std::unique_ptr<Progress> progress;
+  std::unique_ptr<console::Progress> progress;
   ro.progress = [&](std::int64_t k, std::int64_t total, double t) {
-    if (!progress) progress = std::make_unique<Progress>("run " + spec.key, total);
+    if (!progress) progress = std::make_unique<console::Progress>("run " + spec.key, total);
     progress->update(k, t);
   };
   RunResult rr;

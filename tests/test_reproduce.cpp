@@ -9,8 +9,8 @@
 #include <iterator>
 
 #include "cli_util.hpp"
-#include "progress.hpp"
 #include "reproduce.hpp"
+#include "rubble/console/progress.hpp"
 #include "rubble/record.hpp"
 #include "rubble/scenario.hpp"
 
@@ -45,7 +45,7 @@ TEST(Progress, FirstReportClaimsNoRate) {
   // and an ETA of 0 s. The rate counts from the first report instead.
   testing::internal::CaptureStderr();
   {
-    rubble::cli::Progress p("run", 5336);
+    rubble::console::Progress p("run", 5336);
     p.update(50, 0.087);
   }
   const std::string line = testing::internal::GetCapturedStderr();
@@ -60,7 +60,7 @@ TEST(Progress, FramesAreCountedAsFramesWithAnEta) {
   // ("render: 108 frames in ...") ran on after the display's on a terminal.
   testing::internal::CaptureStderr();
   {
-    rubble::cli::Progress p("render speed", 0, rubble::cli::ProgressUnit::kFrames);
+    rubble::console::Progress p("render speed", 0, rubble::console::ProgressUnit::kFrames);
     p.set_total(108);
     p.update(1, 0);
     p.finish("render speed: 108 frames in 7.3 s");

@@ -1,11 +1,13 @@
-#include "progress.hpp"
+// progress.cpp — the one-line progress display (see progress.hpp): rate and
+// ETA from the first report on, redrawn in place on a terminal.
+#include "rubble/console/progress.hpp"
 
 #include <unistd.h>
 
 #include <cstdio>
 #include <string>
 
-namespace rubble::cli {
+namespace rubble::console {
 
 Progress::Progress(std::string label, std::int64_t total, ProgressUnit unit)
     : label_(std::move(label)),
@@ -77,4 +79,4 @@ void Progress::finish(const std::string& summary) {
   std::fprintf(stderr, "%s%s\n", tty_ ? "\r\033[K" : "", summary.c_str());
 }
 
-}  // namespace rubble::cli
+}  // namespace rubble::console

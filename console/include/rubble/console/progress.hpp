@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-namespace rubble::cli {
+namespace rubble::console {
 
 // What the display counts: simulation steps (shown with the simulated time)
 // or rendered frames.
@@ -44,4 +44,4 @@ class Progress {
   static inline bool line_open_ = false;
 };
 
-}  // namespace rubble::cli
+}  // namespace rubble::console

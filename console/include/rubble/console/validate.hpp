@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-namespace rubble::cli {
+namespace rubble::console {
 
 // A finite number in [lo, hi]; open_lo / open_hi exclude the bound.
 inline CLI::Validator number_in(double lo, double hi, bool open_lo = false, bool open_hi = false) {
@@ -51,4 +51,4 @@ inline CLI::Validator integer_in(long long lo, long long hi) {
       "INT in " + range);
 }
 
-}  // namespace rubble::cli
+}  // namespace rubble::console
