@@ -15,14 +15,9 @@ add_executable(rubble
   bench_accuracy_report.cpp
   bench_render.cpp
   cmd_reproduce.cpp)
-# The record rendering behind `rubble render`, a library so that the Python
-# module (python/) draws the very same frames.
-add_library(rubble_tools STATIC record_render.cpp)
-target_include_directories(rubble_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rubble_tools PUBLIC rubble_engine rubble_render rubble_console PRIVATE rubble_options)
-target_link_libraries(rubble PRIVATE rubble_tools)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_console rubble_options CLI11::CLI11)
+target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_record_render rubble_console
+  rubble_options CLI11::CLI11)
 # bench_gravity.cpp: the test aggregates (engine/src/gravity) and the -ffast-math yardstick.
 target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
 # bench_step.cpp: `rubble bench step` (stage costs and per-step latency);

@@ -6,11 +6,11 @@
 
 #include "commands.hpp"
 #include "output_folder.hpp"
-#include "record_render.hpp"
 #include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
 #include "rubble/render/layers.hpp"
+#include "rubble/render/record_render.hpp"
 
 namespace rubble::cli {
 
@@ -95,7 +95,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_flag("--no-png", opt->no_png, "Write the movie only");
   cmd->add_flag("--force", opt->force, "Replace existing PNGs and movie of the same name");
   cmd->callback([opt] {
-    RenderJob job;
+    render::RenderJob job;
     job.name = opt->name;
     job.layers = render::parse_layer_list(opt->layers);
     job.frames = parse_frames(opt->frames);
@@ -119,7 +119,8 @@ void add_render_command(CLI::App& app) {
     std::filesystem::create_directories(dir, ec);
     if (ec) throw Error(dir + ": cannot create output folder: " + ec.message());
     const FolderLock lock(dir);  // one writer per folder
-    const RenderOutputs o = render_record_with_progress("render", opt->record, job, dir);
+    const render::RenderOutputs o =
+        render::render_record_with_progress("render", opt->record, job, dir);
     if (!o.pngs.empty())
       std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
     if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());

@@ -10,11 +10,11 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "record_render.hpp"
 #include "rubble/console/progress.hpp"
 #include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
+#include "rubble/render/record_render.hpp"
 #include "rubble/runner.hpp"
 
 namespace rubble::cli {
@@ -101,7 +101,7 @@ void explain(const Scenario& sc, int threads) {
               plan.threads, per * static_cast<double>(plan.total_steps));
 }
 
-void print_outputs(const RenderOutputs& o) {
+void print_outputs(const render::RenderOutputs& o) {
   if (!o.pngs.empty())
     std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
   if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());
@@ -123,7 +123,7 @@ class LiveRenders {
     for (std::size_t k = 0; k < renders_.size(); ++k) {
       if (!renders_[k]) continue;
       try {
-        const RenderOutputs o = renders_[k]->finish();
+        const render::RenderOutputs o = renders_[k]->finish();
         std::fprintf(stderr, "render %s: %d frames (while stepping), done %.1f s after the start\n",
                      sc_.renders[k].name.c_str(), o.frames, o.seconds);
         print_outputs(o);
@@ -140,10 +140,10 @@ class LiveRenders {
     if (index_ == 0) {
       for (const RenderSpec& r : sc_.renders) {
         try {
-          RenderJob job = render_job_of(r);
+          render::RenderJob job = render::render_job_of(r);
           job.overwrite = force_;
-          renders_.push_back(
-              std::make_unique<FrameRender>(job, render_source_of(plan, w, sc_), f, dir_));
+          renders_.push_back(std::make_unique<render::FrameRender>(
+              job, render::render_source_of(plan, w, sc_), f, dir_));
         } catch (const std::exception& e) {
           errors_ +=
               std::string(errors_.empty() ? "" : "\n") + "render " + r.name + ": " + e.what();
@@ -167,7 +167,7 @@ class LiveRenders {
   const Scenario& sc_;
   std::string dir_;
   bool force_ = false;
-  std::vector<std::unique_ptr<FrameRender>> renders_;
+  std::vector<std::unique_ptr<render::FrameRender>> renders_;
   std::string errors_;
   int index_ = 0;
 };
@@ -255,9 +255,10 @@ void add_run_command(CLI::App& app) {
       for (const RenderSpec& r : sc.renders) {
         // A resumed run's renders are its own outputs (none were drawn while
         // it stepped): replaced; a fresh run replaces only with --force.
-        RenderJob job = render_job_of(r);
+        render::RenderJob job = render::render_job_of(r);
         job.overwrite = opt->force || !opt->resume.empty();
-        print_outputs(render_record_with_progress("render " + r.name, res.record_path, job, dir));
+        print_outputs(
+            render::render_record_with_progress("render " + r.name, res.record_path, job, dir));
       }
     }
     if (opt->hash) std::printf("state-hash %016" PRIx64 "\n", res.state_hash);

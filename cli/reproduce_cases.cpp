@@ -8,12 +8,12 @@
 #include <memory>
 #include <sstream>
 
-#include "record_render.hpp"
 #include "reproduce.hpp"
 #include "rubble/console/progress.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/record_analysis.hpp"
+#include "rubble/render/record_render.hpp"
 
 namespace rubble::cli::reproduce {
 

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "record_render.hpp"
 #include "reproduce_draw.hpp"
 #include "rubble/error.hpp"
+#include "rubble/render/record_render.hpp"
 
 namespace rubble::cli::reproduce::figures {
 
@@ -119,7 +119,7 @@ void fig_speed_u10(FigureSet& set) {
                     "force-chain particles, and the share chance gives (chain labels shuffled "
                     "among particles at the same distance from the impact): " +
                         reading + "."});
-    RenderJob job;
+    render::RenderJob job;
     job.name = "bidisp_u10";
     job.layers = {"stress0", "speed", "impact"};
     job.png = false;
@@ -129,7 +129,7 @@ void fig_speed_u10(FigureSet& set) {
     job.fps = 15;
     job.u_threshold = 0.01;
     job.overwrite = true;  // reproduce rewrites its own figures
-    const RenderOutputs mo = render_record(u10->record, job, o.out_dir);
+    const render::RenderOutputs mo = render::render_record(u10->record, job, o.out_dir);
     if (o.log) o.log("  wrote bidisp_u10.mp4 (" + std::to_string(mo.frames) + " frames)");
     figs.push_back({"bidisp_u10.mp4", "Movie of the u = 10 surface impact",
                     "The whole propagation (" + std::to_string(mo.frames) +

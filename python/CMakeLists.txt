@@ -2,7 +2,7 @@
 # build/python/rubble (the extension _rubble beside the pure-Python files), so
 # PYTHONPATH=build/python imports the build tree's module.
 pybind11_add_module(_rubble src/module.cpp src/world.cpp src/files.cpp)
-target_link_libraries(_rubble PRIVATE rubble_tools rubble_engine rubble_render rubble_options)
+target_link_libraries(_rubble PRIVATE rubble_record_render rubble_engine rubble_render rubble_options)
 set_target_properties(_rubble PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/rubble)
 
 set(RUBBLE_PY_FILES __init__.py)

@@ -39,6 +39,9 @@ target_compile_options(rubble_render PRIVATE
   $<TARGET_PROPERTY:PkgConfig::FFMPEG,INTERFACE_COMPILE_OPTIONS>)
 add_library(rubble::render ALIAS rubble_render)
 
+# A record drawn with the renderer (needs the engine): render/record/.
+add_subdirectory(record)
+
 # Installed with the engine's package (rubble_dev): the static library, its
 # headers <rubble/render/*.hpp>, and rubbleRenderTargets.cmake, which
 # rubbleConfig.cmake loads after finding the renderer's own dependencies.

@@ -10,11 +10,11 @@
 #include <string>
 
 #include "bind.hpp"
-#include "record_render.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/record_analysis.hpp"
 #include "rubble/render/image.hpp"
+#include "rubble/render/record_render.hpp"
 #include "rubble/runner.hpp"
 #include "rubble/scenario.hpp"
 #include "rubble/units.hpp"
@@ -80,7 +80,7 @@ pyb::array render_frame(const std::string& record, int frame,
                         double u_threshold) {
   const RecordReader rec(record);
   const int k = frame_index(rec, frame);
-  cli::RenderJob job;
+  render::RenderJob job;
   job.name = "frame";
   job.layers = layers;
   job.frames = {k};
@@ -92,7 +92,7 @@ pyb::array render_frame(const std::string& record, int frame,
   render::Image img;
   try {
     pyb::gil_scoped_release unlocked;
-    const cli::RenderOutputs out = cli::render_record(record, job, dir.string());
+    const render::RenderOutputs out = render::render_record(record, job, dir.string());
     if (out.pngs.size() != 1) throw Error(record + ": frame " + std::to_string(k) + " not drawn");
     img = render::read_png(out.pngs[0]);
   } catch (...) {

@@ -1,5 +1,5 @@
 // record_render.cpp — record frames -> layer inputs -> scene -> PNG / MP4.
-#include "record_render.hpp"
+#include "rubble/render/record_render.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -17,7 +17,7 @@
 #include "rubble/render/image.hpp"
 #include "rubble/render/layers.hpp"
 
-namespace rubble::cli {
+namespace rubble::render {
 
 namespace {
 
@@ -129,17 +129,17 @@ struct FrameRender::Impl {
   std::vector<bool> png;
   std::vector<double> trace0;
   std::vector<std::uint8_t> chain;
-  render::LayerOptions opt;
+  LayerOptions opt;
   PreImpactFlags pre_flags;
   std::vector<std::int32_t> pre_coordination, coordination;
   std::vector<double> stress_nd;
-  std::vector<render::ContactPair> pairs;
-  std::unique_ptr<render::FramePipeline> pipeline;
+  std::vector<ContactPair> pairs;
+  std::unique_ptr<FramePipeline> pipeline;
   RenderOutputs out;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
 
-static render::Scene scene_of(FrameRender::Impl& m, const RecordFrame& f);
+static Scene scene_of(FrameRender::Impl& m, const RecordFrame& f);
 
 static std::string png_path(const FrameRender::Impl& m, std::size_t index) {
   char name[64];
@@ -187,13 +187,13 @@ FrameRender::FrameRender(const RenderJob& job, RenderSource source, const Record
   if (ec) throw Error(out_dir + ": cannot create output folder: " + ec.message());
   // The pipeline (GL context, shaders, encoder) starts on its own thread
   // while this one computes the pre-impact stress: start-up work overlaps.
-  render::PipelineOptions po;
+  PipelineOptions po;
   po.width = job.width;
   po.height = job.height;
   po.fps = job.fps;
   if (job.movie) m.out.movie = po.movie = (fs::path(out_dir) / (job.name + ".mp4")).string();
-  std::future<std::unique_ptr<render::FramePipeline>> pipeline =
-      std::async(std::launch::async, [po] { return std::make_unique<render::FramePipeline>(po); });
+  std::future<std::unique_ptr<FramePipeline>> pipeline =
+      std::async(std::launch::async, [po] { return std::make_unique<FramePipeline>(po); });
   // The pre-impact Tr(sigma~0), from frame 0.
   if (needs(job.layers, {"stress0", "chains", "shear12", "shear21"})) {
     QuadronTessellation tess;
@@ -202,7 +202,7 @@ FrameRender::FrameRender(const RenderJob& job, RenderSource source, const Record
                     1.0 / m.src.units.sigma0, tess, s);
     m.trace0.resize(f0.x.size());
     for (std::size_t k = 0; k < m.trace0.size(); ++k) m.trace0[k] = s[4 * k] + s[4 * k + 3];
-    m.chain = render::chain_mask_from_stress0(m.trace0);
+    m.chain = chain_mask_from_stress0(m.trace0);
   }
   m.opt.width = job.width;
   m.opt.height = job.height;
@@ -230,9 +230,9 @@ bool FrameRender::wanted(int index) const {
 }
 
 // The frame's scene, with the render's camera once it is set.
-static render::Scene scene_of(FrameRender::Impl& m, const RecordFrame& f) {
+static Scene scene_of(FrameRender::Impl& m, const RecordFrame& f) {
   const double scale = 1.0 / m.src.units.sigma0;
-  render::LayerInputs in;
+  LayerInputs in;
   in.x = f.x;
   in.y = f.y;
   in.radius = m.src.radius;
@@ -267,7 +267,7 @@ static render::Scene scene_of(FrameRender::Impl& m, const RecordFrame& f) {
     in.coordination = m.coordination;
   }
   if (m.src.impact_target) {
-    in.impact = render::ImpactMark{*m.src.impact_target, m.src.impact_dx, m.src.impact_dy};
+    in.impact = ImpactMark{*m.src.impact_target, m.src.impact_dx, m.src.impact_dy};
   }
   in.tau = f.time / m.src.units.t0;
   in.v0 = m.src.units.v0;
@@ -277,7 +277,7 @@ static render::Scene scene_of(FrameRender::Impl& m, const RecordFrame& f) {
 void FrameRender::add(int index, const RecordFrame& f) {
   Impl& m = *impl_;
   if (!wanted(index)) return;
-  render::Scene scene = scene_of(m, f);
+  Scene scene = scene_of(m, f);
   std::string png;
   const auto k = static_cast<std::size_t>(index);
   if (k < m.png.size() && m.png[k]) {
@@ -329,4 +329,4 @@ RenderOutputs render_record_with_progress(const std::string& label, const std::s
   return o;
 }
 
-}  // namespace rubble::cli
+}  // namespace rubble::render

@@ -13,7 +13,7 @@
 #include "rubble/runner.hpp"
 #include "rubble/units.hpp"
 
-namespace rubble::cli {
+namespace rubble::render {
 
 // Where a render's frames come from: a record, or a run as it steps.
 struct RenderSource {
@@ -57,7 +57,7 @@ struct RenderOutputs {
   double seconds = 0;
 };
 
-// Renders frames as they arrive, through a render::FramePipeline (drawing and
+// Renders frames as they arrive, through a FramePipeline (drawing and
 // encoding on worker threads while the caller reads or steps the next frame).
 class FrameRender {
  public:
@@ -90,4 +90,4 @@ RenderOutputs render_record(const std::string& record_path, const RenderJob& job
 RenderOutputs render_record_with_progress(const std::string& label, const std::string& record_path,
                                           const RenderJob& job, const std::string& out_dir);
 
-}  // namespace rubble::cli
+}  // namespace rubble::render
