@@ -2,8 +2,11 @@ cmake_minimum_required(VERSION 3.25)
 project(rubble VERSION 0.1.0 LANGUAGES C CXX)
 
 # rubble: 2D soft-sphere DEM of self-gravitating granular aggregates.
-# Layout: engine/ (step library), render/ (OSMesa renderer), cli/ (the `rubble`
-# tool), tests/ (GoogleTest through CTest), bench/ (Google Benchmark).
+# Layout: engine/ (step library), render/ (OSMesa renderer; render/record: a
+# record drawn with it), console/ (progress display, option checks),
+# reproduce/ (the paper reproduction), bench/commands/ (`rubble bench`), cli/
+# (the `rubble` tool's commands), tests/ (GoogleTest through CTest), bench/
+# (Google Benchmark).
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -109,6 +112,7 @@ add_subdirectory(engine)
 if(NOT RUBBLE_ENGINE_ONLY)
   add_subdirectory(console)
   add_subdirectory(render)
+  add_subdirectory(reproduce)
   add_subdirectory(cli)
 endif()
 add_subdirectory(examples)

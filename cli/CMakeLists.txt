@@ -23,10 +23,8 @@ target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
 # bench_step.cpp: `rubble bench step` (stage costs and per-step latency);
 # bench_lammps.cpp: the same packing as LAMMPS inputs (bench/lammps/compare).
 target_sources(rubble PRIVATE bench_step.cpp bench_lammps.cpp)
-# cmd_reproduce.cpp: `rubble reproduce` (runs, figures, 1D chains, REPORT.md).
-target_sources(rubble PRIVATE reproduce_cases.cpp reproduce_chain1d.cpp reproduce_figures.cpp
-  reproduce_draw.cpp reproduce_maps.cpp reproduce_plots.cpp
-  reproduce_realizations.cpp)
+# cmd_reproduce.cpp: `rubble reproduce`, the options of the paper reproduction (reproduce/).
+target_link_libraries(rubble PRIVATE rubble_reproduce)
 # cmd_sweep.cpp: `rubble sweep` (ensembles and parameter sweeps, see cli/sweep.hpp).
 target_sources(rubble PRIVATE cmd_sweep.cpp sweep_task.cpp sweep_schedule.cpp sweep_mpi.cpp
   sweep_summary.cpp)

@@ -66,13 +66,8 @@ add_test(NAME install_package COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINAR
 set_tests_properties(install_package PROPERTIES LABELS install TIMEOUT 600)
 rubble_test(test_stability LABELS stability)
 rubble_test(test_stability_soak LABELS stability)
-# rubble reproduce (cli/reproduce_*.cpp): scenario rewriting, 1D chains, a short quick case.
-rubble_test(test_reproduce LIBS rubble_record_render rubble_render rubble_console HDF5::HDF5)
-target_sources(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli/reproduce_cases.cpp
-  ${CMAKE_SOURCE_DIR}/cli/reproduce_chain1d.cpp ${CMAKE_SOURCE_DIR}/cli/reproduce_figures.cpp
-  ${CMAKE_SOURCE_DIR}/cli/reproduce_draw.cpp ${CMAKE_SOURCE_DIR}/cli/reproduce_maps.cpp
-  ${CMAKE_SOURCE_DIR}/cli/reproduce_plots.cpp ${CMAKE_SOURCE_DIR}/cli/reproduce_realizations.cpp)
-target_include_directories(test_reproduce PRIVATE ${CMAKE_SOURCE_DIR}/cli)
+# rubble reproduce (reproduce/): scenario rewriting, 1D chains, a short quick case.
+rubble_test(test_reproduce LIBS rubble_reproduce rubble_console HDF5::HDF5)
 add_dependencies(test_reproduce rubble)
 rubble_test(test_effects)
 rubble_test(test_accuracy)

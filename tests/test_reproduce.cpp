@@ -9,13 +9,13 @@
 #include <iterator>
 
 #include "cli_util.hpp"
-#include "reproduce.hpp"
 #include "rubble/console/progress.hpp"
 #include "rubble/record.hpp"
+#include "rubble/reproduce/reproduce.hpp"
 #include "rubble/scenario.hpp"
 
 namespace fs = std::filesystem;
-using namespace rubble::cli::reproduce;
+using namespace rubble::reproduce;
 
 namespace {
 

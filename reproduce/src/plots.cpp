@@ -1,4 +1,4 @@
-// reproduce_plots.cpp — the reproduction's plots: D per sector (Fig. 6a),
+// plots.cpp — the reproduction's plots: D per sector (Fig. 6a),
 // D(tau) of the interior impacts (Fig. 6b), u_w and eta (Fig. 7a, 8), the
 // stair plots (Fig. 7c-f), the |Tr(sigma0)| distribution and the 1D chain's
 // travel-time law.
@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "reproduce_draw.hpp"
+#include "draw.hpp"
 #include "rubble/error.hpp"
 
-namespace rubble::cli::reproduce::figures {
+namespace rubble::reproduce::figures {
 
 namespace fs = std::filesystem;
 using render::Image;
@@ -305,4 +305,4 @@ void fig_chain1d(FigureSet& set) {
   }
 }
 
-}  // namespace rubble::cli::reproduce::figures
+}  // namespace rubble::reproduce::figures

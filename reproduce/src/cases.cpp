@@ -1,4 +1,4 @@
-// reproduce_cases.cpp — the paper's impact runs: scenario text -> run ->
+// cases.cpp — the paper's impact runs: scenario text -> run ->
 // record -> pre-impact structure and propagation metrics of every frame.
 #include <chrono>
 #include <cmath>
@@ -8,14 +8,13 @@
 #include <memory>
 #include <sstream>
 
-#include "reproduce.hpp"
 #include "rubble/console/progress.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/record_analysis.hpp"
-#include "rubble/render/record_render.hpp"
+#include "rubble/reproduce/reproduce.hpp"
 
-namespace rubble::cli::reproduce {
+namespace rubble::reproduce {
 
 namespace fs = std::filesystem;
 
@@ -224,4 +223,4 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   return res;
 }
 
-}  // namespace rubble::cli::reproduce
+}  // namespace rubble::reproduce

@@ -1,4 +1,4 @@
-// reproduce_stats.cpp — the paper's claims as statistics over independently
+// realizations.cpp — the paper's claims as statistics over independently
 // formed realizations of the bi-disperse aggregate: per realization one
 // value of each claim's measure, then the mean and a 95% interval.
 #include <algorithm>
@@ -13,14 +13,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "reproduce.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
+#include "rubble/reproduce/reproduce.hpp"
 #include "rubble/scenario.hpp"
 
 extern char** environ;
 
-namespace rubble::cli::reproduce {
+namespace rubble::reproduce {
 
 namespace {
 
@@ -334,4 +334,4 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   return md.str();
 }
 
-}  // namespace rubble::cli::reproduce
+}  // namespace rubble::reproduce

@@ -1,15 +1,15 @@
-// reproduce_figures.cpp — the paper's figures from the reproduction's records
+// figures.cpp — the paper's figures from the reproduction's records
 // and metrics: layered maps (tiled into panels), plots and the movie. Each
 // figure comes with a one-line reading computed from the same data.
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "reproduce.hpp"
-#include "reproduce_draw.hpp"
+#include "draw.hpp"
 #include "rubble/render/renderer.hpp"
+#include "rubble/reproduce/reproduce.hpp"
 
-namespace rubble::cli::reproduce {
+namespace rubble::reproduce {
 
 double D_at(const CaseResult& c, double tau) {
   const auto& m = c.metrics;
@@ -74,4 +74,4 @@ std::vector<Figure> draw_figures(const std::vector<CaseResult>& cases, const Cha
   return std::move(s.figs);
 }
 
-}  // namespace rubble::cli::reproduce
+}  // namespace rubble::reproduce

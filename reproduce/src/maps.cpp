@@ -1,4 +1,4 @@
-// reproduce_maps.cpp — the reproduction's layered maps: the pre-impact
+// maps.cpp — the reproduction's layered maps: the pre-impact
 // structure (Fig. 2a), speed over Tr(sigma0) (Fig. 2b-d and the movie), the
 // interior impacts (Fig. 5), the force chains (Fig. 7b) and the boulder and
 // power-law panels (Fig. 9, 10).
@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "reproduce_draw.hpp"
+#include "draw.hpp"
 #include "rubble/error.hpp"
 #include "rubble/render/record_render.hpp"
 
-namespace rubble::cli::reproduce::figures {
+namespace rubble::reproduce::figures {
 
 namespace fs = std::filesystem;
 using render::Image;
@@ -287,4 +287,4 @@ void fig_composites(FigureSet& set) {
   }
 }
 
-}  // namespace rubble::cli::reproduce::figures
+}  // namespace rubble::reproduce::figures

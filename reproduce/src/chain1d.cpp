@@ -1,4 +1,4 @@
-// reproduce_chain1d.cpp — the paper's 1D sphere-chain test (Sec. 4 and its
+// chain1d.cpp — the paper's 1D sphere-chain test (Sec. 4 and its
 // supplemental material): how the time a velocity peak needs to travel along
 // a straight chain of touching spheres scales with the impact speed, and how
 // the initial embedding (pre-overlap) speeds it up.
@@ -11,11 +11,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "reproduce.hpp"
 #include "rubble/error.hpp"
+#include "rubble/reproduce/reproduce.hpp"
 #include "rubble/world.hpp"
 
-namespace rubble::cli::reproduce {
+namespace rubble::reproduce {
 
 namespace {
 
@@ -120,4 +120,4 @@ ChainStudy chain_study(const Units& units, const std::vector<double>& u_impacts,
   return out;
 }
 
-}  // namespace rubble::cli::reproduce
+}  // namespace rubble::reproduce

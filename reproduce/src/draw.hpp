@@ -1,6 +1,6 @@
-// reproduce_draw.hpp — the pieces of the reproduction's figures (see
-// reproduce_figures.cpp): drawing helpers shared by the layered maps
-// (reproduce_maps.cpp) and the plots (reproduce_plots.cpp), and one function
+// draw.hpp — the pieces of the reproduction's figures (see
+// figures.cpp): drawing helpers shared by the layered maps
+// (maps.cpp) and the plots (plots.cpp), and one function
 // per figure, each appending its Figure with a one-line reading.
 #pragma once
 
@@ -8,14 +8,14 @@
 #include <string>
 #include <vector>
 
-#include "reproduce.hpp"
 #include "rubble/record.hpp"
 #include "rubble/render/image.hpp"
 #include "rubble/render/layers.hpp"
 #include "rubble/render/plot.hpp"
 #include "rubble/render/renderer.hpp"
+#include "rubble/reproduce/reproduce.hpp"
 
-namespace rubble::cli::reproduce::figures {
+namespace rubble::reproduce::figures {
 
 inline constexpr render::Rgba kYellow{1.0f, 0.85f, 0.1f, 1};
 inline constexpr render::Rgba kWhiteBg{1, 1, 1, 1};
@@ -65,7 +65,7 @@ struct FigureSet {
   std::vector<Figure> figs;
 };
 
-// Layered maps (reproduce_maps.cpp).
+// Layered maps (maps.cpp).
 // The pre-impact map (paper Fig. 2a): Tr(sigma0), particles I and II ringed,
 // impact arrows a (on I) and b, c, d (on II).
 Figure fig_pre_impact(render::Renderer& r, const CaseResult& a,
@@ -79,7 +79,7 @@ void fig_chains(FigureSet& set);
 // Fig. 9 and 10: boulder and power-law cases, speed and shear panels.
 void fig_composites(FigureSet& set);
 
-// Plots (reproduce_plots.cpp).
+// Plots (plots.cpp).
 // Fig. 6a: D per sector for case c.
 void fig_sectors(FigureSet& set);
 // Fig. 6b: D(tau) for cases a-d at u = 1.
@@ -93,4 +93,4 @@ void fig_trace_distribution(FigureSet& set);
 // 1D chains: travel time of the velocity peak against u_impact.
 void fig_chain1d(FigureSet& set);
 
-}  // namespace rubble::cli::reproduce::figures
+}  // namespace rubble::reproduce::figures

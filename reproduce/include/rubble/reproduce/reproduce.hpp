@@ -1,11 +1,14 @@
-// reproduce.hpp — `rubble reproduce`: the paper's scenarios run, analysed and
-// drawn into figures, plots and REPORT.md (Huang et al., "Force chains bias
-// the dynamic response to impacts in rubble-pile asteroids").
+// reproduce.hpp — the paper reproduction behind `rubble reproduce`: the
+// paper's scenarios run, analysed and drawn into figures, plots and
+// REPORT.md (Huang et al., "Force chains bias the dynamic response to
+// impacts in rubble-pile asteroids").
 //
-// Pieces: reproduce_cases.cpp (scenarios -> records -> metrics),
-// reproduce_chain1d.cpp (the 1D sphere-chain propagation-time law),
-// reproduce_figures.cpp (maps, panels, plots, movie), cmd_reproduce.cpp
-// (the command and REPORT.md).
+// Pieces (reproduce/src/): reproduction.cpp (the whole reproduction,
+// run_reproduction), cases.cpp (scenarios -> records -> metrics),
+// realizations.cpp (the claims over independently formed aggregates),
+// chain1d.cpp (the 1D sphere-chain propagation-time law), figures.cpp
+// (maps.cpp, plots.cpp, draw.cpp: maps, panels, plots, movie), report.cpp
+// (REPORT.md).
 #pragma once
 
 #include <array>
@@ -19,9 +22,30 @@
 #include "rubble/runner.hpp"
 #include "rubble/units.hpp"
 
-namespace rubble::cli::reproduce {
+namespace rubble::reproduce {
 
 using Log = std::function<void(const std::string&)>;
+
+// What a reproduction runs and where it writes (the options of `rubble
+// reproduce`).
+struct ReproductionOptions {
+  bool quick = false;               // every case on the small shipped aggregate
+  std::string out = "media/paper";  // figures and REPORT.md
+  std::string work;                 // records; default <repo>/out/reproduce[_quick]
+  std::string repo;                 // repository root; default: found from the working folder
+  std::vector<std::string> cases;   // subset of case keys (default: all)
+  double duration_scale = 1;        // multiplies every run's duration
+  int threads = 0;                  // 0: all cores
+  int realizations = 1;             // of the bi-disperse aggregate (1: the shipped one)
+  int chain_particles = 120;        // spheres in the 1D chain
+  std::vector<double> chain_speeds{1, 10, 100, 1000};  // u_impact of the 1D chains (0: skip)
+};
+
+// Runs the paper's cases (and the bi-disperse ones on each further
+// realization), the 1D-chain study and the figures, and writes
+// <out>/REPORT.md; progress on stderr, the report's path on stdout. Locks
+// the output and work folders for the whole run. Throws rubble::Error.
+void run_reproduction(const ReproductionOptions& options);
 
 // One of the paper's impact runs.
 struct CaseSpec {
@@ -191,4 +215,4 @@ Efficiency propagation_efficiency(const CaseResult& c, double tau_rise, double p
 // Linear interpolation of D at tau over the case's frames.
 double D_at(const CaseResult& c, double tau);
 
-}  // namespace rubble::cli::reproduce
+}  // namespace rubble::reproduce

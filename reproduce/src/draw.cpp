@@ -1,5 +1,5 @@
-// reproduce_draw.cpp — drawing helpers of the reproduction's figures
-// (reproduce_draw.hpp): frames of a record as layer inputs, maps, panels,
+// draw.cpp — drawing helpers of the reproduction's figures
+// (draw.hpp): frames of a record as layer inputs, maps, panels,
 // plots and their files.
 #include <algorithm>
 #include <cmath>
@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "reproduce_draw.hpp"
+#include "draw.hpp"
 #include "rubble/error.hpp"
 
-namespace rubble::cli::reproduce::figures {
+namespace rubble::reproduce::figures {
 
 namespace fs = std::filesystem;
 using render::Image;
@@ -98,4 +98,4 @@ std::string chain_share(const FrameMetrics& m) {
          fmt("%.0f%%", 100.0 * m.moving_chain_chance / m.moving_response) + ")";
 }
 
-}  // namespace rubble::cli::reproduce::figures
+}  // namespace rubble::reproduce::figures
