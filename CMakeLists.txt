@@ -113,6 +113,9 @@ if(NOT RUBBLE_ENGINE_ONLY)
   add_subdirectory(console)
   add_subdirectory(render)
   add_subdirectory(reproduce)
+  # `rubble bench`'s commands, always built with the tool (bench/ itself,
+  # the Google Benchmark binaries, is optional: RUBBLE_BUILD_BENCH).
+  add_subdirectory(bench/commands)
   add_subdirectory(cli)
 endif()
 add_subdirectory(examples)

@@ -2,6 +2,8 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE rubble_render rubble_options benchmark::benchmark)
+# CPU time as `rubble bench` measures it (header-only).
+target_include_directories(bench_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/commands/src)
 add_executable(bench_record bench_record.cpp)
 target_link_libraries(bench_record PRIVATE rubble_engine rubble_options benchmark::benchmark)
 add_executable(bench_gravity bench_gravity.cpp)

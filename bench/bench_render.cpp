@@ -2,7 +2,6 @@
 // OSMesa rendering, and rendering + H.264 encoding, for 3000 particles with
 // three layers (the paper's movie: stress0 under speed, plus the impact).
 #include <benchmark/benchmark.h>
-#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "measure.hpp"
 #include "rubble/render/layers.hpp"
 #include "rubble/render/renderer.hpp"
 #include "rubble/render/video.hpp"
@@ -60,12 +60,7 @@ struct Frame {
 // x264's encoder threads included). On a loaded machine wall-clock fps drops,
 // but CPU time per frame stays a fair measure of the cost: with 2 cores,
 // 30 fps needs at most ~66 ms CPU per frame.
-double process_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
+using rubble::bench::process_cpu_seconds;
 
 struct CpuMeter {
   double start = process_cpu_seconds();

@@ -1,4 +1,5 @@
-# cli/: the `rubble` command-line tool, a client of the public API.
+# cli/: the `rubble` command-line tool, a client of the public API: one file
+# per command (options, a call into a library, the printout).
 add_executable(rubble
   main.cpp
   cmd_run.cpp
@@ -9,20 +10,12 @@ add_executable(rubble
   cmd_export.cpp
   export_h5md.cpp
   cmd_bench.cpp
-  bench_gravity.cpp
-  bench_accuracy.cpp
-  bench_accuracy_runs.cpp
-  bench_accuracy_report.cpp
-  bench_render.cpp
   cmd_reproduce.cpp)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_record_render rubble_console
   rubble_options CLI11::CLI11)
-# bench_gravity.cpp: the test aggregates (engine/src/gravity) and the -ffast-math yardstick.
-target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
-# bench_step.cpp: `rubble bench step` (stage costs and per-step latency);
-# bench_lammps.cpp: the same packing as LAMMPS inputs (bench/lammps/compare).
-target_sources(rubble PRIVATE bench_step.cpp bench_lammps.cpp)
+# cmd_bench.cpp: `rubble bench`, whose subcommands live with the benchmarks (bench/commands/).
+target_link_libraries(rubble PRIVATE rubble_bench_commands)
 # cmd_reproduce.cpp: `rubble reproduce`, the options of the paper reproduction (reproduce/).
 target_link_libraries(rubble PRIVATE rubble_reproduce)
 # cmd_sweep.cpp: `rubble sweep` (ensembles and parameter sweeps, see cli/sweep.hpp).

@@ -1,4 +1,4 @@
-// bench_accuracy.cpp — `rubble bench accuracy`: what accuracy costs in time.
+// accuracy.cpp — `rubble bench accuracy`: what accuracy costs in time.
 //
 //   rubble bench accuracy            full sweep (N = 3000 aggregate if present)
 //   rubble bench accuracy --quick    N = 500 aggregate, fewer settings, ~1 min
@@ -39,19 +39,20 @@
 #include <string>
 #include <vector>
 
-#include "bench_accuracy.hpp"
-#include "bench_commands.hpp"
+#include "accuracy.hpp"
+#include "measure.hpp"
 #include "rubble/accuracy.hpp"
+#include "rubble/bench/commands.hpp"
 #include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/runner.hpp"
 
-namespace rubble::cli {
+namespace rubble::bench {
 
 namespace {
 
 namespace fs = std::filesystem;
-using namespace accuracy_bench;  // NOLINT: this command's own pieces
+using namespace accuracy;  // NOLINT: this command's own pieces
 
 void run(const Options& o) {
   if (o.threads < 1) throw Error("rubble bench accuracy: --threads must be >= 1");
@@ -195,7 +196,7 @@ void run(const Options& o) {
 
 }  // namespace
 
-void add_bench_accuracy(CLI::App& bench) {
+void add_accuracy_command(CLI::App& bench) {
   auto opts = std::make_shared<Options>();
   auto* cmd = bench.add_subcommand(
       "accuracy", "Error against a reference and time of every accuracy knob (Pareto front)");
@@ -220,4 +221,4 @@ void add_bench_accuracy(CLI::App& bench) {
   cmd->callback([opts] { run(*opts); });
 }
 
-}  // namespace rubble::cli
+}  // namespace rubble::bench

@@ -1,4 +1,4 @@
-// bench_accuracy_runs.cpp — the settings of `rubble bench accuracy` (each a
+// accuracy_runs.cpp — the settings of `rubble bench accuracy` (each a
 // scenario text with the knob's keys) and their runs: an impact sampled at
 // kFrames equal times, or a formation, timed.
 #include <algorithm>
@@ -11,14 +11,15 @@
 #include <string>
 #include <vector>
 
-#include "bench_accuracy.hpp"
+#include "accuracy.hpp"
+#include "measure.hpp"
 #include "rubble/aggregate.hpp"
 #include "rubble/analysis.hpp"
 #include "rubble/runner.hpp"
 #include "rubble/scenario.hpp"
 #include "rubble/world_analysis.hpp"
 
-namespace rubble::cli::accuracy_bench {
+namespace rubble::bench::accuracy {
 
 namespace {
 
@@ -72,19 +73,6 @@ std::string formation_text(const Setting& s, int n, int threads) {
 }
 
 }  // namespace
-
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-double load_average() {
-  std::ifstream f("/proc/loadavg");
-  double l = 0;
-  f >> l;
-  return l;
-}
 
 std::string today() {
   const std::time_t t = std::time(nullptr);
@@ -201,9 +189,9 @@ ImpactRun run_impact(const Setting& st, const Options& o, const std::string& agg
     double wall = 0, cpu = 0;
     for (int f = 1; f <= kFrames; ++f) {
       const auto c0 = Clock::now();
-      const double p0 = cpu_seconds();
+      const double p0 = process_cpu_seconds();
       w.step(static_cast<int>(snap.steps));
-      cpu += cpu_seconds() - p0;
+      cpu += process_cpu_seconds() - p0;
       wall += std::chrono::duration<double>(Clock::now() - c0).count();
       if (!record) continue;
       // The exact output time (the clock sums dt and drifts by rounding).
@@ -250,9 +238,9 @@ void run_formation(const Setting& st, const Options& o, int n, Row& row) {
       parse_scenario(formation_text(st, n, o.threads), "bench-accuracy-formation.toml");
   FormationReport rep;
   const auto c0 = Clock::now();
-  const double p0 = cpu_seconds();
+  const double p0 = process_cpu_seconds();
   World w = form_aggregate(sc, o.threads, rep);
-  row.cpu = cpu_seconds() - p0;
+  row.cpu = process_cpu_seconds() - p0;
   row.wall = std::chrono::duration<double>(Clock::now() - c0).count();
   row.time = o.threads == 1 ? row.cpu : row.wall;
   row.steps = rep.steps;
@@ -264,4 +252,4 @@ void run_formation(const Setting& st, const Options& o, int n, Row& row) {
   row.coordination = r.coordination_no_rattlers;
 }
 
-}  // namespace rubble::cli::accuracy_bench
+}  // namespace rubble::bench::accuracy

@@ -1,6 +1,6 @@
-// bench_accuracy.hpp — the pieces of `rubble bench accuracy` (see
-// bench_accuracy.cpp): the settings and their runs (bench_accuracy_runs.cpp)
-// and the table, JSON, CSV and plot of the rows (bench_accuracy_report.cpp).
+// accuracy.hpp — the pieces of `rubble bench accuracy` (see
+// accuracy.cpp): the settings and their runs (accuracy_runs.cpp)
+// and the table, JSON, CSV and plot of the rows (accuracy_report.cpp).
 #pragma once
 
 #include <cstdint>
@@ -11,7 +11,7 @@
 #include "rubble/accuracy.hpp"
 #include "rubble/analysis.hpp"
 
-namespace rubble::cli::accuracy_bench {
+namespace rubble::bench::accuracy {
 
 // The paper's last frame (Fig. 2) and its frame spacing: 50 steps of
 // 2.66e-6 t0 = 1.33e-4 t0, i.e. 22 frames up to 2.92e-3.
@@ -54,10 +54,8 @@ struct Row {
   bool pareto = false;
 };
 
-// Process CPU time (s), the 1-minute load average, today's date (YYYY-MM-DD)
-// and a number as text (NaN for non-finite values).
-double cpu_seconds();
-double load_average();
+// Today's date (YYYY-MM-DD) and a number as text (NaN for non-finite
+// values). CPU time and load: measure.hpp.
 std::string today();
 std::string num(double v, const char* f = "%.6g");
 
@@ -85,4 +83,4 @@ void print_json(const Row& r);
 void write_csv(const std::vector<Row>& rows, const std::string& path);
 void write_plot(const std::vector<Row>& rows, const std::string& path, const std::string& title);
 
-}  // namespace rubble::cli::accuracy_bench
+}  // namespace rubble::bench::accuracy

@@ -1,4 +1,4 @@
-// bench_gravity.cpp — `rubble bench gravity`: time per evaluation of direct
+// gravity.cpp — `rubble bench gravity`: time per evaluation of direct
 // summation and of the Barnes-Hut tree, and the tree's force error.
 //
 //   rubble bench gravity                  N = 3000, threads = 2
@@ -22,15 +22,16 @@
 #include <string>
 #include <vector>
 
-#include "bench_commands.hpp"
 #include "gravity/naive_fastmath.hpp"
 #include "gravity/test_aggregate.hpp"
+#include "measure.hpp"
+#include "rubble/bench/commands.hpp"
 #include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/gravity.hpp"
 #include "rubble/runner.hpp"
 
-namespace rubble::cli {
+namespace rubble::bench {
 
 namespace {
 
@@ -44,13 +45,6 @@ struct Options {
 };
 
 constexpr double kThetas[] = {0.3, 0.5, 0.7, 1.0};
-
-// CPU time (s) of the whole process, all threads.
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 // Minimum wall time (s) of fn() over at least 5 runs and 0.5 s in total
 // (a single run when one takes longer than 1 s); *cpu (if given) receives
@@ -73,11 +67,6 @@ double time_min(Fn&& fn, double* cpu = nullptr) {
   }
   if (cpu != nullptr) *cpu = best_cpu;
   return best;
-}
-
-double load_average() {
-  double load[1] = {0};
-  return getloadavg(load, 1) == 1 ? load[0] : -1;
 }
 
 struct Row {
@@ -224,7 +213,7 @@ void run(const Options& o) {
 
 }  // namespace
 
-void add_bench_gravity(CLI::App& bench) {
+void add_gravity_command(CLI::App& bench) {
   auto opts = std::make_shared<Options>();
   auto* cmd = bench.add_subcommand(
       "gravity", "Time per evaluation of direct and tree gravity, and the tree's force error");
@@ -241,4 +230,4 @@ void add_bench_gravity(CLI::App& bench) {
   cmd->callback([opts] { run(*opts); });
 }
 
-}  // namespace rubble::cli
+}  // namespace rubble::bench

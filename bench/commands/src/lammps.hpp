@@ -1,12 +1,12 @@
-// bench_lammps.hpp — LAMMPS inputs for the packing `rubble bench step` times
-// (bench_lammps.cpp; used by bench/lammps/compare).
+// lammps.hpp — LAMMPS inputs for the packing `rubble bench step` times
+// (lammps.cpp; used by bench/lammps/compare).
 #pragma once
 
 #include <string>
 
 #include "rubble/world.hpp"
 
-namespace rubble::cli {
+namespace rubble::bench {
 
 // Writes data.aggregate, in.contacts, in.gravity and gravity.table into dir
 // (created if missing): the world's particles and velocities, material and
@@ -15,4 +15,4 @@ namespace rubble::cli {
 // one already exists (nothing is written then) or cannot be written.
 void write_lammps_inputs(const World& w, const std::string& dir, int warmup, int steps);
 
-}  // namespace rubble::cli
+}  // namespace rubble::bench

@@ -1,4 +1,4 @@
-// bench_render.cpp — `rubble bench render`: frames per second of the frame
+// render.cpp — `rubble bench render`: frames per second of the frame
 // pipeline (render::FramePipeline) writing PNGs only, the MP4 only, and both.
 //
 //   rubble bench render                 N = 3000, stress0 + speed, 1920x1080
@@ -15,7 +15,6 @@
 // with the process's CPU time (all threads) per frame: on a shared machine
 // the wall-clock rate falls with the load, the CPU per frame much less; the
 // 1-minute load average is printed alongside.
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -27,7 +26,8 @@
 #include <string>
 #include <vector>
 
-#include "bench_commands.hpp"
+#include "measure.hpp"
+#include "rubble/bench/commands.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
 #include "rubble/render/frame_pipeline.hpp"
@@ -36,7 +36,7 @@
 #include "rubble/units.hpp"
 #include "rubble/world_analysis.hpp"
 
-namespace rubble::cli {
+namespace rubble::bench {
 
 namespace {
 
@@ -101,22 +101,6 @@ render::LayerInputs frame_inputs(Particles& p, int k, int frames) {
   return in;
 }
 
-double load_average() {
-  double l = 0;
-  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = 0;
-    std::fclose(f);
-  }
-  return l;
-}
-
-double process_cpu_seconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
 struct Result {
   double fps = 0;
   double cpu_ms = 0;  // CPU time of all threads per frame
@@ -147,7 +131,7 @@ Result run(Particles& p, const std::vector<std::string>& layers, int w, int h, i
 
 }  // namespace
 
-void add_bench_render(CLI::App& bench) {
+void add_render_command(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "render", "Frames per second of the frame pipeline: PNG only, MP4 only, both");
   auto o = std::make_shared<Options>();
@@ -196,4 +180,4 @@ void add_bench_render(CLI::App& bench) {
   });
 }
 
-}  // namespace rubble::cli
+}  // namespace rubble::bench

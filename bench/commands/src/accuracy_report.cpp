@@ -1,4 +1,4 @@
-// bench_accuracy_report.cpp — the rows of `rubble bench accuracy` as a
+// accuracy_report.cpp — the rows of `rubble bench accuracy` as a
 // table, JSON lines, a CSV file and the error-against-cost plot.
 #include <algorithm>
 #include <cmath>
@@ -8,13 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "bench_accuracy.hpp"
+#include "accuracy.hpp"
 #include "rubble/error.hpp"
 #include "rubble/render/image.hpp"
 #include "rubble/render/plot.hpp"
 #include "rubble/render/renderer.hpp"
 
-namespace rubble::cli::accuracy_bench {
+namespace rubble::bench::accuracy {
 
 void print_header(bool formation_group) {
   if (!formation_group) {
@@ -176,4 +176,4 @@ void write_plot(const std::vector<Row>& rows, const std::string& path, const std
   render::write_png(renderer.render(render::build_plot(spec)), path);
 }
 
-}  // namespace rubble::cli::accuracy_bench
+}  // namespace rubble::bench::accuracy

@@ -1,4 +1,4 @@
-// bench_step.cpp — `rubble bench step`: what one fixed step of a formed
+// step.cpp — `rubble bench step`: what one fixed step of a formed
 // aggregate costs, stage by stage, and its latency distribution.
 //
 //   rubble bench step                         N = 3000, threads 1 and 2, 10000 steps
@@ -48,9 +48,10 @@
 
 #include <sys/resource.h>
 
-#include "bench_commands.hpp"
-#include "bench_lammps.hpp"
 #include "gravity/test_aggregate.hpp"
+#include "lammps.hpp"
+#include "measure.hpp"
+#include "rubble/bench/commands.hpp"
 #include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record.hpp"
@@ -58,7 +59,7 @@
 #include "rubble/world.hpp"
 #include "rubble/world_analysis.hpp"
 
-namespace rubble::cli {
+namespace rubble::bench {
 
 namespace {
 
@@ -208,20 +209,6 @@ void strike_surface(World& w, double speed) {
   w.set_velocity(far, s.vx[f] + speed * ux, s.vy[f] + speed * uy);
 }
 
-// CPU time (s) of the whole process, all threads.
-double process_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-// CPU time (s) of the calling thread.
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 long minor_faults() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -277,8 +264,7 @@ Row run_one(const Options& o, int n, int threads, bool export_lammps) {
   }
   const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_all).count();
   r.cpu_ms = 1e3 * (process_cpu_seconds() - cpu0) / o.steps;
-  double load[1] = {0};
-  if (getloadavg(load, 1) == 1) r.load = load[0];
+  r.load = load_average();
   const StageTimes& st = w.stage_times();
   const double per = 1e3 / o.steps;  // s accumulated -> ms per step
   r.broadphase_ms = per * st.broadphase;
@@ -434,16 +420,15 @@ void run_ab(const Options& o, int n, int threads) {
     mean[v] = sum / static_cast<double>(cpu[v].size());
     std::sort(cpu[v].begin(), cpu[v].end());
   }
-  double load[1] = {0};
-  if (getloadavg(load, 1) != 1) load[0] = 0;
   std::printf(
       "{\"n\": %d, \"threads\": %d, \"gravity_every\": %d, \"steps\": %zu, \"load\": %.1f, "
       "\"all_cpu_p50_ms\": %.6g, \"all_cpu_p99_ms\": %.6g, \"all_cpu_max_ms\": %.6g, "
       "\"all_cpu_mean_ms\": %.6g, \"sliced_cpu_p50_ms\": %.6g, \"sliced_cpu_p99_ms\": %.6g, "
       "\"sliced_cpu_max_ms\": %.6g, \"sliced_cpu_mean_ms\": %.6g, \"mean_ratio\": %.4f}\n",
-      worlds[0].size(), threads, o.gravity_every, cpu[0].size(), load[0], at_quantile(cpu[0], 0.5),
-      at_quantile(cpu[0], 0.99), cpu[0].back(), mean[0], at_quantile(cpu[1], 0.5),
-      at_quantile(cpu[1], 0.99), cpu[1].back(), mean[1], mean[1] / mean[0]);
+      worlds[0].size(), threads, o.gravity_every, cpu[0].size(), load_average(),
+      at_quantile(cpu[0], 0.5), at_quantile(cpu[0], 0.99), cpu[0].back(), mean[0],
+      at_quantile(cpu[1], 0.5), at_quantile(cpu[1], 0.99), cpu[1].back(), mean[1],
+      mean[1] / mean[0]);
   std::fflush(stdout);
 }
 
@@ -480,7 +465,7 @@ void run(const Options& o) {
 
 }  // namespace
 
-void add_bench_step(CLI::App& bench) {
+void add_step_command(CLI::App& bench) {
   auto opts = std::make_shared<Options>();
   auto* cmd = bench.add_subcommand(
       "step", "Cost of one step by stage, and per-step latency percentiles (real-time use)");
@@ -525,4 +510,4 @@ void add_bench_step(CLI::App& bench) {
   cmd->callback([opts] { run(*opts); });
 }
 
-}  // namespace rubble::cli
+}  // namespace rubble::bench
