@@ -8,7 +8,6 @@ add_executable(rubble
   cmd_form.cpp
   cmd_render.cpp
   cmd_export.cpp
-  export_h5md.cpp
   cmd_bench.cpp
   cmd_reproduce.cpp)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")

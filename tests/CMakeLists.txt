@@ -48,6 +48,8 @@ rubble_test(test_record_writer LIBS HDF5::HDF5)
 rubble_test(test_record_reader LIBS HDF5::HDF5)
 rubble_test(test_checkpoint LIBS HDF5::HDF5)
 rubble_test(test_record_xdmf LIBS HDF5::HDF5)
+# rubble export's writers (H5MD, LAMMPS dump, XYZ).
+rubble_test(test_export LIBS HDF5::HDF5)
 rubble_test(test_gravity_direct)
 rubble_test(test_gravity_tree)
 rubble_test(test_gravity_units)

@@ -126,9 +126,9 @@ std::string open_error(const std::string& detail) {
 
 }  // namespace
 
-Id create_file(const std::string& path, const Where& w) {
+Id create_file(const std::string& path, const Where& w, FileFormat format) {
   silence_errors();
-  Id fapl = file_access(w, true, true);
+  Id fapl = file_access(w, format == FileFormat::kLatest, true);
   return Id(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), w,
                   "create the file (is the folder writable?)"));
 }

@@ -59,8 +59,15 @@ hid_t check(hid_t id, const Where& w, const std::string& what);
 void check_status(herr_t status, const Where& w, const std::string& what);
 
 // --- files -----------------------------------------------------------------
-// Created files use HDF5's latest format (checksummed metadata, SWMR-able).
-Id create_file(const std::string& path, const Where& w);  // truncates
+// The format of a created file. kLatest: HDF5's latest (checksummed
+// metadata, the only one SWMR writing accepts; readers need HDF5 1.10 or
+// later), for rubble's own records and checkpoints. kDefault: the library's
+// default, the earliest format that holds the file's objects, for files that
+// other programs read (H5MD for OVITO and MDAnalysis, analysis and summary
+// tables for any h5py or pandas).
+enum class FileFormat { kLatest, kDefault };
+Id create_file(const std::string& path, const Where& w,
+               FileFormat format = FileFormat::kLatest);  // truncates
 // Read-only opens fall back to SWMR reading for a file whose SWMR writer
 // was killed (or still runs).
 Id open_file(const std::string& path, bool writable, const Where& w);
@@ -85,6 +92,15 @@ Id open_group(hid_t loc, const std::string& name, const Where& w, const char* hi
 Id open_dataset(hid_t loc, const std::string& name, const Where& w, const char* hint);
 
 // --- attributes ------------------------------------------------------------
+// Any attribute: n values of file type ftype from data in memory type mtype
+// (a scalar when `scalar`); an existing one of that name is replaced.
+void write_attr_raw(hid_t obj, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
+                    hsize_t n, bool scalar, const Where& w);
+// String types: variable length (UTF-8 unless told) or `size` bytes,
+// null-terminated ASCII (fixed length, as H5MD asks for names and tables
+// store text columns).
+Id string_type(const Where& w, H5T_cset_t cset = H5T_CSET_UTF8);
+Id fixed_string_type(std::size_t size, const Where& w);
 void write_attr(hid_t obj, const std::string& name, double v, const Where& w);
 void write_attr(hid_t obj, const std::string& name, std::int64_t v, const Where& w);
 void write_attr(hid_t obj, const std::string& name, std::uint64_t v, const Where& w);

@@ -13,8 +13,6 @@
 
 namespace rubble::h5 {
 
-namespace {
-
 void write_attr_raw(hid_t obj, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
                     hsize_t n, bool scalar, const Where& w) {
   // Replacing an attribute (a resumed record) means deleting it first.
@@ -28,12 +26,21 @@ void write_attr_raw(hid_t obj, const std::string& name, hid_t ftype, hid_t mtype
   check_status(H5Awrite(attr, mtype, data), w, "write attribute " + name);
 }
 
-Id string_type(const Where& w) {
+Id string_type(const Where& w, H5T_cset_t cset) {
   Id t(check(H5Tcopy(H5T_C_S1), w, "copy the string type"));
   check_status(H5Tset_size(t, H5T_VARIABLE), w, "make a variable-length string type");
-  check_status(H5Tset_cset(t, H5T_CSET_UTF8), w, "set the string encoding");
+  check_status(H5Tset_cset(t, cset), w, "set the string encoding");
   return t;
 }
+
+Id fixed_string_type(std::size_t size, const Where& w) {
+  Id t(check(H5Tcopy(H5T_C_S1), w, "copy the string type"));
+  check_status(H5Tset_size(t, size), w, "size the string type");
+  check_status(H5Tset_strpad(t, H5T_STR_NULLTERM), w, "set the string padding");
+  return t;
+}
+
+namespace {
 
 Id open_attr(hid_t obj, const std::string& owner, const std::string& name, const Where& w) {
   if (H5Aexists(obj, name.c_str()) <= 0) {
