@@ -21,8 +21,6 @@ target_link_libraries(rubble PRIVATE rubble_reproduce)
 target_sources(rubble PRIVATE cmd_sweep.cpp sweep_task.cpp sweep_schedule.cpp sweep_mpi.cpp
   sweep_summary.cpp)
 target_link_libraries(rubble PRIVATE PkgConfig::TOMLPP)
-# sweep_summary.cpp writes the sweep's summary.h5 with the HDF5 C API.
-target_link_libraries(rubble PRIVATE HDF5::HDF5)
 # MPI (optional): `mpirun -n K rubble sweep` spreads the cases over K ranks.
 # On when found (Debian: libopenmpi-dev); -DRUBBLE_MPI=OFF builds without.
 option(RUBBLE_MPI "Build rubble sweep with MPI when an MPI library is found" ON)

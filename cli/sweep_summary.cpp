@@ -1,15 +1,12 @@
 // sweep_summary.cpp — what a sweep gathers: one row per case (axes, status,
-// metrics, error) as CSV and as an HDF5 table, the ensemble statistics per
-// axis point (mean, sd, 95% Student-t interval over the ensemble axes, e.g.
-// the realizations' seeds), a plot of each metric against each numeric
-// axis, and the wall times apart (timings.csv: the only file that differs
-// between two runs of the same sweep).
-#include <hdf5.h>
-
+// metrics, error) as CSV and as an HDF5 table (rubble/table.hpp), the
+// ensemble statistics per axis point (mean, sd, 95% Student-t interval over
+// the ensemble axes, e.g. the realizations' seeds), a plot of each metric
+// against each numeric axis, and the wall times apart (timings.csv: the only
+// file that differs between two runs of the same sweep).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -20,6 +17,7 @@
 #include "rubble/render/image.hpp"
 #include "rubble/render/plot.hpp"
 #include "rubble/render/renderer.hpp"
+#include "rubble/table.hpp"
 #include "sweep.hpp"
 
 namespace rubble::cli::sweep {
@@ -64,68 +62,6 @@ void write_file(const fs::path& p, const std::string& text) {
     if (!f) throw Error(tmp + ": cannot write");
   }
   fs::rename(tmp, p);
-}
-
-// A column of an HDF5 table: numbers or strings.
-struct Column {
-  std::string name;
-  bool text = false;
-  std::vector<double> numbers;
-  std::vector<std::string> strings;
-};
-
-// One compound dataset, one record per row (h5py reads it as a structured
-// array, pandas as a table). Object times are not stored, so the file's
-// bytes depend on its content only.
-void write_table(hid_t file, const char* name, const std::vector<Column>& cols, std::size_t rows) {
-  std::vector<std::size_t> offset, size;
-  std::size_t total = 0;
-  std::vector<hid_t> types;
-  for (const Column& c : cols) {
-    std::size_t sz = sizeof(double);
-    hid_t t = H5T_NATIVE_DOUBLE;
-    if (c.text) {
-      std::size_t longest = 1;
-      for (const auto& s : c.strings) longest = std::max(longest, s.size() + 1);
-      t = H5Tcopy(H5T_C_S1);
-      H5Tset_size(t, longest);
-      H5Tset_strpad(t, H5T_STR_NULLTERM);
-      sz = longest;
-    }
-    types.push_back(t);
-    offset.push_back(total);
-    size.push_back(sz);
-    total += sz;
-  }
-  const hid_t ct = H5Tcreate(H5T_COMPOUND, std::max<std::size_t>(total, 1));
-  for (std::size_t k = 0; k < cols.size(); ++k)
-    H5Tinsert(ct, cols[k].name.c_str(), offset[k], types[k]);
-  std::vector<char> buf(rows * total, 0);
-  for (std::size_t r = 0; r < rows; ++r) {
-    for (std::size_t k = 0; k < cols.size(); ++k) {
-      char* at = buf.data() + r * total + offset[k];
-      if (cols[k].text) {
-        std::memcpy(at, cols[k].strings[r].c_str(), cols[k].strings[r].size());
-      } else {
-        std::memcpy(at, &cols[k].numbers[r], sizeof(double));
-      }
-    }
-  }
-  const hsize_t dims[1] = {rows};
-  const hid_t space = H5Screate_simple(1, dims, nullptr);
-  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-  H5Pset_obj_track_times(dcpl, 0);
-  const hid_t d = H5Dcreate2(file, name, ct, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
-  const herr_t st =
-      d < 0 ? -1 : (rows > 0 ? H5Dwrite(d, ct, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) : 0);
-  if (d >= 0) H5Dclose(d);
-  H5Pclose(dcpl);
-  H5Sclose(space);
-  H5Tclose(ct);
-  for (std::size_t k = 0; k < cols.size(); ++k) {
-    if (cols[k].text) H5Tclose(types[k]);
-  }
-  if (st < 0) throw Error(std::string("summary.h5: cannot write table ") + name);
 }
 
 // Cases grouped by their values on the axes that are not ensemble axes
@@ -261,7 +197,7 @@ int write_summary(const Sweep& sw, const std::string& dir, const std::vector<Tas
   for (const SweepAxis& a : sw.axes) s << "," << csv(a.key);
   for (const std::string& m : sw.metrics) s << "," << m;
   s << ",error\n";
-  std::vector<Column> cols;
+  std::vector<TableColumn> cols;
   cols.push_back({"case", false, {}, {}});
   cols.push_back({"id", true, {}, {}});
   cols.push_back({"status", true, {}, {}});
@@ -303,7 +239,7 @@ int write_summary(const Sweep& sw, const std::string& dir, const std::vector<Tas
   std::ostringstream st;
   for (int a : points) st << csv(sw.axes[static_cast<std::size_t>(a)].key) << ",";
   st << "metric,n,mean,sd,ci95_lo,ci95_hi\n";
-  std::vector<Column> scols;
+  std::vector<TableColumn> scols;
   for (int a : points) {
     const SweepAxis& ax = sw.axes[static_cast<std::size_t>(a)];
     scols.push_back({ax.key, !ax.numeric, {}, {}});
@@ -338,23 +274,8 @@ int write_summary(const Sweep& sw, const std::string& dir, const std::vector<Tas
   }
   write_file(fs::path(dir) / "stats.csv", st.str());
 
-  {
-    const std::string path = (fs::path(dir) / "summary.h5").string();
-    const std::string tmp = path + ".partial";
-    const hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-    const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
-    H5Pclose(fcpl);
-    if (file < 0) throw Error(tmp + ": cannot create HDF5 file");
-    try {
-      write_table(file, "cases", cols, sw.cases.size());
-      write_table(file, "stats", scols, srows);
-    } catch (...) {
-      H5Fclose(file);
-      throw;
-    }
-    if (H5Fclose(file) < 0) throw Error(tmp + ": cannot close");
-    fs::rename(tmp, path);
-  }
+  write_tables((fs::path(dir) / "summary.h5").string(),
+               {{"cases", std::move(cols), sw.cases.size()}, {"stats", std::move(scols), srows}});
 
   // Wall times apart: they differ between runs of the same sweep.
   std::ostringstream t;

@@ -42,7 +42,7 @@ target_link_libraries(rubble_core PUBLIC rubble_gravity PRIVATE rubble_options b
   OpenMP::OpenMP_CXX)
 
 # HDF5 records, checkpoints, XDMF sidecars, aggregate files, the analysis of
-# a record and its output files, exports (H5MD, LAMMPS dump, XYZ).
+# a record and its output files, exports (H5MD, LAMMPS dump, XYZ), tables.
 add_library(rubble_io STATIC
   src/io/h5.cpp
   src/io/h5_attributes.cpp
@@ -60,6 +60,7 @@ add_library(rubble_io STATIC
   src/io/analysis_writer.cpp
   src/io/h5md.cpp
   src/io/text_export.cpp
+  src/io/table_writer.cpp
   src/io/folder_lock.cpp)
 target_include_directories(rubble_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>

@@ -8,9 +8,11 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "io/h5.hpp"
 #include "rubble/contact.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record_analysis.hpp"
@@ -47,25 +49,16 @@ class Csv {
   std::FILE* f_ = nullptr;
 };
 
-// Minimal writer of the /analysis group: 1D/2D datasets and scalar attributes.
+// analysis.h5, group /analysis: 1D/2D datasets and scalar float64
+// attributes, in HDF5's default format (any h5py reads it).
 class H5Out {
  public:
-  explicit H5Out(const std::string& path) : path_(path) {
-    file_ = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (file_ < 0) throw Error(path + ": cannot create HDF5 file");
-  }
-  ~H5Out() {
-    for (auto it = groups_.rbegin(); it != groups_.rend(); ++it) H5Gclose(*it);
-    if (file_ >= 0) H5Fclose(file_);
-  }
-  H5Out(const H5Out&) = delete;
-  H5Out& operator=(const H5Out&) = delete;
+  explicit H5Out(const std::string& path)
+      : w_{path}, file_(h5::create_file(path, w_, h5::FileFormat::kDefault)) {}
 
   hid_t group(const std::string& name) {
-    const hid_t g = H5Gcreate2(file_, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    if (g < 0) throw Error(path_ + ": cannot create group " + name);
-    groups_.push_back(g);
-    return g;
+    groups_.push_back(h5::create_group(file_, name, w_));
+    return groups_.back();
   }
   void doubles(hid_t g, const char* name, const std::vector<double>& v, hsize_t cols = 1) {
     write(g, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, v.data(), v.size(), cols);
@@ -73,38 +66,25 @@ class H5Out {
   void ints(hid_t g, const char* name, const std::vector<std::int32_t>& v, hsize_t cols = 1) {
     write(g, name, H5T_NATIVE_INT32, H5T_STD_I32LE, v.data(), v.size(), cols);
   }
-  void attr(hid_t g, const char* name, double value) {
-    const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t a = H5Acreate2(g, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
-    const herr_t st = a < 0 ? -1 : H5Awrite(a, H5T_NATIVE_DOUBLE, &value);
-    if (a >= 0) H5Aclose(a);
-    H5Sclose(space);
-    if (st < 0) throw Error(path_ + ": cannot write attribute " + name);
-  }
+  void attr(hid_t g, const char* name, double value) { h5::write_attr(g, name, value, w_); }
   void close() {
-    for (auto it = groups_.rbegin(); it != groups_.rend(); ++it) H5Gclose(*it);
     groups_.clear();
-    const herr_t st = H5Fclose(file_);
-    file_ = -1;
-    if (st < 0) throw Error(path_ + ": cannot close HDF5 file");
+    h5::check_status(H5Fflush(file_, H5F_SCOPE_LOCAL), w_, "flush");
+    file_.reset();
   }
 
  private:
+  // (n / cols) x cols, or n when cols == 1.
   void write(hid_t g, const char* name, hid_t mem, hid_t file_type, const void* data, std::size_t n,
              hsize_t cols) {
     const hsize_t dims[2] = {cols > 0 ? static_cast<hsize_t>(n) / cols : 0, cols};
-    const hid_t space = H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr);
-    const hid_t d = H5Dcreate2(g, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    const herr_t st =
-        d < 0 ? -1 : (n > 0 ? H5Dwrite(d, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : 0);
-    if (d >= 0) H5Dclose(d);
-    H5Sclose(space);
-    if (st < 0) throw Error(path_ + ": cannot write dataset " + name);
+    h5::write_dataset(g, name, file_type, mem, data,
+                      std::span<const hsize_t>(dims, cols > 1 ? 2 : 1), w_);
   }
 
-  std::string path_;
-  hid_t file_ = -1;
-  std::vector<hid_t> groups_;
+  h5::Where w_;
+  h5::Id file_;
+  std::vector<h5::Id> groups_;
 };
 
 // A number for JSON: NaN and infinities are null.

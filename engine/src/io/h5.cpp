@@ -195,14 +195,23 @@ Id open_dataset(hid_t loc, const std::string& name, const Where& w, const char* 
 
 // --- datasets --------------------------------------------------------------
 
-void write_array(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
-                 hsize_t n, const Where& w) {
-  Id space(check(H5Screate_simple(1, &n, nullptr), w, "create a dataspace for " + name));
-  Id dset(check(H5Dcreate2(loc, name.c_str(), ftype, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                w, "create dataset " + name));
+void write_dataset(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
+                   std::span<const hsize_t> dims, const Where& w, hid_t dcpl) {
+  Id space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), w,
+                 "create a dataspace for " + name));
+  Id dset(check(H5Dcreate2(loc, name.c_str(), ftype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), w,
+                "create dataset " + name));
+  hsize_t n = 1;
+  for (hsize_t d : dims) n *= d;
   if (n > 0) {
     check_status(H5Dwrite(dset, mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), w, "write " + name);
   }
+}
+
+void write_array(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
+                 hsize_t n, const Where& w) {
+  const hsize_t dims[1] = {n};
+  write_dataset(loc, name, ftype, mtype, data, dims, w);
 }
 
 void write_contacts(hid_t loc, const std::string& name, std::span<const Contact> c,

@@ -172,6 +172,10 @@ void pack_contacts(std::span<const Contact> c, std::vector<unsigned char>& out);
 // Checks that a dataset's compound type has every Contact member.
 void check_contact_type(hid_t dset, const std::string& name, const Where& w);
 
+// A contiguous dataset of shape `dims` written at once (analysis arrays,
+// tables); dcpl: its creation properties.
+void write_dataset(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
+                   std::span<const hsize_t> dims, const Where& w, hid_t dcpl = H5P_DEFAULT);
 // A contiguous 1D dataset written at once (checkpoint arrays, static data).
 void write_array(hid_t loc, const std::string& name, hid_t ftype, hid_t mtype, const void* data,
                  hsize_t n, const Where& w);
