@@ -74,7 +74,7 @@ Figure fig_pre_impact(render::Renderer& r, const CaseResult& a,
 void fig_speed_u10(FigureSet& set);
 // Fig. 5: interior impacts b, c, d at tau = 6.63e-4, zoomed on particle II.
 void fig_interior(FigureSet& set);
-// Fig. 7b: force-chain particles with particle I; Fig. 7c-f: stair plots.
+// Fig. 7b: force-chain particles with particle I.
 void fig_chains(FigureSet& set);
 // Fig. 9 and 10: boulder and power-law cases, speed and shear panels.
 void fig_composites(FigureSet& set);
