@@ -54,6 +54,25 @@ namespace {
 namespace fs = std::filesystem;
 using namespace accuracy;  // NOLINT: this command's own pieces
 
+// The row of one setting: `measure` runs it and fills the row; a setting
+// that fails is a row saying why (the reference must not fail: without it
+// no row means anything). The load average is taken when the row is done.
+template <class Measure>
+void add_row(const Setting& st, const Options& o, std::vector<Row>& rows, Measure&& measure) {
+  Row row;
+  row.setting = st;
+  try {
+    measure(row);
+  } catch (const Error& e) {
+    if (st.knob == "reference") throw;
+    row.ok = false;
+    row.error = e.what();
+  }
+  row.load = load_average();
+  rows.push_back(row);
+  if (!o.json) print_row(row);
+}
+
 void run(const Options& o) {
   if (o.threads < 1) throw Error("rubble bench accuracy: --threads must be >= 1");
   if (o.formation_n != 0 && o.formation_n < 8)
@@ -102,9 +121,7 @@ void run(const Options& o) {
   double ref_wall = 0;
   std::int64_t ref_steps = 0;
   for (const Setting& st : impact_settings(o.quick)) {
-    Row row;
-    row.setting = st;
-    try {
+    add_row(st, o, rows, [&](Row& row) {
       ImpactRun r = run_impact(st, o, aggregate, pre, row);
       if (st.knob == "reference") {
         ref = std::move(r);
@@ -116,14 +133,7 @@ void run(const Options& o) {
       }
       row.speedup = ref_wall / row.time;
       row.cost = 1e3 * row.time / static_cast<double>(ref_steps);
-    } catch (const Error& e) {
-      if (st.knob == "reference") throw;
-      row.ok = false;
-      row.error = e.what();
-    }
-    row.load = load_average();
-    rows.push_back(row);
-    if (!o.json) print_row(row);
+    });
   }
 
   // Pareto front of the impact settings: cost against position error.
@@ -160,9 +170,7 @@ void run(const Options& o) {
     }
     double fref_wall = 0, fref_fill = 0, fref_z = 0;
     for (const Setting& st : formation_settings(o.quick)) {
-      Row row;
-      row.setting = st;
-      try {
+      add_row(st, o, rows, [&](Row& row) {
         run_formation(st, o, formation_n, row);
         if (st.knob == "reference") {
           fref_wall = row.time;
@@ -172,14 +180,7 @@ void run(const Options& o) {
         row.speedup = fref_wall / row.time;
         row.filling_dev = row.filling - fref_fill;
         row.coordination_dev = row.coordination - fref_z;
-      } catch (const Error& e) {
-        if (st.knob == "reference") throw;
-        row.ok = false;
-        row.error = e.what();
-      }
-      row.load = load_average();
-      rows.push_back(row);
-      if (!o.json) print_row(row);
+      });
     }
   }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/h5.hpp"
+#include "io/text_file.hpp"
 #include "rubble/contact.hpp"
 #include "rubble/error.hpp"
 #include "rubble/record_analysis.hpp"
@@ -23,30 +24,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// One CSV file, written row by row.
-class Csv {
+// One CSV file, written row by row after its header line.
+class Csv : public io::TextFile {
  public:
-  Csv(const fs::path& path, const char* header) : path_(path.string()) {
-    f_ = std::fopen(path_.c_str(), "w");
-    if (!f_) throw Error(path_ + ": cannot open for writing");
-    std::fprintf(f_, "%s\n", header);
+  Csv(const fs::path& path, const char* header) : TextFile(path.string()) {
+    std::fprintf(file(), "%s\n", header);
   }
-  ~Csv() {
-    if (f_) std::fclose(f_);
-  }
-  Csv(const Csv&) = delete;
-  Csv& operator=(const Csv&) = delete;
-  std::FILE* file() { return f_; }
-  void close() {
-    const bool bad = std::ferror(f_) != 0;
-    const bool failed = std::fclose(f_) != 0;
-    f_ = nullptr;
-    if (bad || failed) throw Error(path_ + ": write failed");
-  }
-
- private:
-  std::string path_;
-  std::FILE* f_ = nullptr;
 };
 
 // analysis.h5, group /analysis: 1D/2D datasets and scalar float64

@@ -3,50 +3,15 @@
 // significant digits so that they read back bit for bit.
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <string>
 
+#include "io/text_file.hpp"
 #include "rubble/error.hpp"
 #include "rubble/export.hpp"
 
 namespace rubble {
 
 namespace {
-
-// A text file written as <path>.partial and renamed by close(): a failed
-// export leaves no half file under the final name.
-class TextOut {
- public:
-  explicit TextOut(std::string path) : path_(std::move(path)), tmp_(path_ + ".partial") {
-    f_ = std::fopen(tmp_.c_str(), "w");
-    if (!f_) throw Error(path_ + ": cannot create (is the folder writable?)");
-  }
-  ~TextOut() {
-    if (f_) {
-      std::fclose(f_);
-      std::remove(tmp_.c_str());
-    }
-  }
-  TextOut(const TextOut&) = delete;
-  TextOut& operator=(const TextOut&) = delete;
-  std::FILE* file() { return f_; }
-  void close() {
-    const bool bad = std::ferror(f_) != 0;
-    const bool failed = std::fclose(f_) != 0;
-    f_ = nullptr;
-    std::error_code ec;
-    if (bad || failed) {
-      std::filesystem::remove(tmp_, ec);
-      throw Error(path_ + ": write failed (disk full?)");
-    }
-    std::filesystem::rename(tmp_, path_, ec);
-    if (ec) throw Error(path_ + ": cannot rename into place: " + ec.message());
-  }
-
- private:
-  std::string path_, tmp_;
-  std::FILE* f_ = nullptr;
-};
 
 // LAMMPS dump ("atom" custom columns): one snapshot per frame, the box the
 // frame's bounding box grown by the largest radius (non-periodic: ff).
@@ -86,7 +51,7 @@ using FrameWriter = void (*)(std::FILE*, const RecordFrame&, const RecordStatic&
 // Every `every`-th frame of rec through `frame` into path.
 int write_text(const RecordReader& rec, const std::string& path, int every, FrameWriter frame) {
   if (every < 1) throw Error(path + ": every = " + std::to_string(every) + ": must be >= 1");
-  TextOut out(path);
+  io::TextFile out(path);
   int written = 0;
   for (int k = 0; k < rec.frame_count(); k += every) {
     frame(out.file(), rec.frame(k), rec.statics());
