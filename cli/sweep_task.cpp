@@ -103,13 +103,7 @@ void write_result(const std::string& path, const TaskResult& r) {
 // (%.10g; null: NaN), so that a sweep's tables hold what the files hold.
 std::map<std::string, double> analyze(const Scenario& sc, const std::string& record,
                                       const std::string& out_dir) {
-  RecordAnalysisOptions o;
-  o.alpha = sc.analysis.alpha;
-  o.chain_fraction = sc.analysis.chain_fraction;
-  o.s1 = sc.analysis.eta_s1;
-  o.s2 = sc.analysis.eta_s2;
-  o.window_t0 = sc.analysis.window_t0;
-  const RecordAnalysis a = analyze_record(record, o);
+  const RecordAnalysis a = analyze_record(record, analysis_options_of(sc));
   write_analysis(a, out_dir);
   std::map<std::string, double> out;
   for (const SummaryField& f : summary_fields(a.summary)) {

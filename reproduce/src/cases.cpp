@@ -198,13 +198,7 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   // The record's analysis with the scenario's [analysis] settings: the
   // pre-impact structure from frame 0 (positions and contact forces are the
   // pre-impact ones, see runner.cpp) and the propagation over every frame.
-  RecordAnalysisOptions ao;
-  ao.chain_fraction = sc.analysis.chain_fraction;
-  ao.alpha = sc.analysis.alpha;
-  ao.window_t0 = sc.analysis.window_t0;
-  ao.s1 = sc.analysis.eta_s1;
-  ao.s2 = sc.analysis.eta_s2;
-  RecordAnalysis a = analyze_record(rr.record_path, ao);
+  RecordAnalysis a = analyze_record(rr.record_path, analysis_options_of(sc));
   res.units = a.units;
   res.particles = a.summary.particles;
   res.structure = std::move(a.structure);

@@ -9,6 +9,7 @@
 
 #include "rubble/aggregate.hpp"
 #include "rubble/record.hpp"
+#include "rubble/record_analysis.hpp"
 #include "rubble/scenario.hpp"
 #include "rubble/units.hpp"
 #include "rubble/world.hpp"
@@ -82,5 +83,10 @@ std::int64_t planned_frames(std::int64_t total_steps, std::int64_t every);
 // record (rename) and writes the XDMF sidecar. Throws rubble::Error before
 // touching anything if the record exists and !overwrite.
 RunResult run_scenario(const Scenario& scenario, const RunOptions& options);
+
+// The options of analyze_record() that the scenario's [analysis] table sets
+// (the others at their defaults): how `rubble sweep` and `rubble reproduce`
+// analyse the records of the scenarios they run.
+RecordAnalysisOptions analysis_options_of(const Scenario& scenario);
 
 }  // namespace rubble

@@ -517,4 +517,14 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   return res;
 }
 
+RecordAnalysisOptions analysis_options_of(const Scenario& scenario) {
+  RecordAnalysisOptions o;
+  o.alpha = scenario.analysis.alpha;
+  o.chain_fraction = scenario.analysis.chain_fraction;
+  o.s1 = scenario.analysis.eta_s1;
+  o.s2 = scenario.analysis.eta_s2;
+  o.window_t0 = scenario.analysis.window_t0;
+  return o;
+}
+
 }  // namespace rubble
