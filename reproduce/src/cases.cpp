@@ -13,36 +13,13 @@
 #include "rubble/record.hpp"
 #include "rubble/record_analysis.hpp"
 #include "rubble/reproduce/reproduce.hpp"
+#include "text.hpp"
 
 namespace rubble::reproduce {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-// The key of a "key = value" line, or "" for other lines.
-std::string line_key(const std::string& line) {
-  const std::string t = trim(line);
-  if (t.empty() || t[0] == '#' || t[0] == '[') return {};
-  const auto eq = t.find('=');
-  if (eq == std::string::npos) return {};
-  return trim(t.substr(0, eq));
-}
 
 // The aggregate path a scenario text names (relative to the scenario), or "".
 std::string aggregate_of(const std::string& text) {

@@ -17,6 +17,7 @@
 #include "rubble/record.hpp"
 #include "rubble/reproduce/reproduce.hpp"
 #include "rubble/scenario.hpp"
+#include "text.hpp"
 
 extern char** environ;
 
@@ -35,27 +36,6 @@ double t_quantile_975(int dof) {
   return dof <= 30 ? t[static_cast<std::size_t>(dof - 1)] : 1.960;
 }
 
-std::string fmt(const char* f, double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
-std::string read_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string() + ": cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string trimmed(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return {};
-  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
-}
-
 // The scenario text with its [scenario] seed set to `seed`.
 std::string with_seed(const std::string& text, long long seed) {
   std::istringstream in(text);
@@ -63,11 +43,10 @@ std::string with_seed(const std::string& text, long long seed) {
   std::string line;
   bool in_scenario = false, done = false;
   while (std::getline(in, line)) {
-    const std::string t = trimmed(line);
+    const std::string t = trim(line);
     if (!t.empty() && t[0] == '[') {
       in_scenario = t == "[scenario]";
-    } else if (in_scenario && t.find('=') != std::string::npos &&
-               trimmed(t.substr(0, t.find('='))) == "seed") {
+    } else if (in_scenario && line_key(line) == "seed") {
       out << "seed = " << seed << "\n";
       done = true;
       continue;
@@ -90,7 +69,7 @@ std::string realization_aggregate(int k, const std::string& stem, const std::str
   const fs::path toml = dir / (stem + ".toml");
   const Scenario base = load_scenario(toml.string());
   const long long seed = static_cast<long long>(base.seed) + k - 1;
-  const std::string text = with_seed(read_file(toml), seed);
+  const std::string text = with_seed(read_text(toml.string()), seed);
   const std::string name = stem + "_seed" + std::to_string(seed);
   const fs::path out_toml = fs::path(cache_dir) / (name + ".toml");
   const fs::path out_h5 = fs::path(cache_dir) / (name + ".h5");
@@ -264,9 +243,9 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
     for (const RealizationClaims& r : runs) v.push_back(get(r));
     const Interval in = interval95(v);
     std::string each;
-    for (double x : v) each += (each.empty() ? "" : ", ") + fmt(f, x);
-    md << "| " << name << " | " << paper << " | " << fmt(f, in.mean) << " | "
-       << (in.n >= 2 ? "[" + fmt(f, in.lo) + ", " + fmt(f, in.hi) + "]" : "-") << " | " << each
+    for (double x : v) each += (each.empty() ? "" : ", ") + num(f, x);
+    md << "| " << name << " | " << paper << " | " << num(f, in.mean) << " | "
+       << (in.n >= 2 ? "[" + num(f, in.lo) + ", " + num(f, in.hi) + "]" : "-") << " | " << each
        << " |\n";
   };
   row("coordination Z (no rattlers)", "slightly above 3", "%.3f",
@@ -288,7 +267,7 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   row("eta minimum, u_impact = 1000, frames with N(S2) >= 10% of its pre-impact count", "> 0.72",
       "%.3f", [](const RealizationClaims& r) { return r.eta_min_u1000_sampled; });
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
-    const std::string tau = fmt("%.3g", kShareTaus[t]);
+    const std::string tau = num("%.3g", kShareTaus[t]);
     row("u = 10, tau " + tau + ": movers on chains", "the response rides the chains", "%.3f",
         [t](const RealizationClaims& r) { return r.chain_share[t]; });
     row("u = 10, tau " + tau + ": chance level, same distances", "-", "%.3f",

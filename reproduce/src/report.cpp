@@ -11,19 +11,13 @@
 #include <sstream>
 
 #include "rubble/error.hpp"
+#include "text.hpp"
 
 namespace rubble::reproduce {
 
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string num(const char* f, double v) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
 
 // "b > c > a > d" for the given values (NaN ones left out), largest first.
 std::string ordering(std::vector<std::pair<std::string, double>> v) {
