@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "accuracy.hpp"
+#include "accuracy_bench.hpp"
 #include "rubble/error.hpp"
 #include "rubble/render/image.hpp"
 #include "rubble/render/plot.hpp"

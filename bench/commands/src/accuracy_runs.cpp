@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "accuracy.hpp"
+#include "accuracy_bench.hpp"
 #include "measure.hpp"
 #include "rubble/aggregate.hpp"
 #include "rubble/analysis.hpp"

@@ -7,10 +7,10 @@
 
 namespace rubble::bench {
 
-void add_gravity_command(CLI::App& bench);   // gravity.cpp
-void add_step_command(CLI::App& bench);      // step.cpp
-void add_accuracy_command(CLI::App& bench);  // accuracy.cpp
-void add_render_command(CLI::App& bench);    // render.cpp
+void add_gravity_command(CLI::App& bench);   // gravity_command.cpp
+void add_step_command(CLI::App& bench);      // step_command.cpp
+void add_accuracy_command(CLI::App& bench);  // accuracy_command.cpp
+void add_render_command(CLI::App& bench);    // render_command.cpp
 
 // Every subcommand above on `bench`, in the order `rubble bench --help` lists them.
 inline void add_commands(CLI::App& bench) {

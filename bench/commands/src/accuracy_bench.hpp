@@ -1,5 +1,5 @@
-// accuracy.hpp — the pieces of `rubble bench accuracy` (see
-// accuracy.cpp): the settings and their runs (accuracy_runs.cpp)
+// accuracy_bench.hpp — the pieces of `rubble bench accuracy` (see
+// accuracy_command.cpp): the settings and their runs (accuracy_runs.cpp)
 // and the table, JSON, CSV and plot of the rows (accuracy_report.cpp).
 #pragma once
 

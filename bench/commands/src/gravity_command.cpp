@@ -1,4 +1,4 @@
-// gravity.cpp — `rubble bench gravity`: time per evaluation of direct
+// gravity_command.cpp — `rubble bench gravity`: time per evaluation of direct
 // summation and of the Barnes-Hut tree, and the tree's force error.
 //
 //   rubble bench gravity                  N = 3000, threads = 2

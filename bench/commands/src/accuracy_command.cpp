@@ -1,4 +1,4 @@
-// accuracy.cpp — `rubble bench accuracy`: what accuracy costs in time.
+// accuracy_command.cpp — `rubble bench accuracy`: what accuracy costs in time.
 //
 //   rubble bench accuracy            full sweep (N = 3000 aggregate if present)
 //   rubble bench accuracy --quick    N = 500 aggregate, fewer settings, ~1 min
@@ -39,7 +39,7 @@
 #include <string>
 #include <vector>
 
-#include "accuracy.hpp"
+#include "accuracy_bench.hpp"
 #include "measure.hpp"
 #include "rubble/accuracy.hpp"
 #include "rubble/bench/commands.hpp"

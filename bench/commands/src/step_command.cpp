@@ -1,4 +1,4 @@
-// step.cpp — `rubble bench step`: what one fixed step of a formed
+// step_command.cpp — `rubble bench step`: what one fixed step of a formed
 // aggregate costs, stage by stage, and its latency distribution.
 //
 //   rubble bench step                         N = 3000, threads 1 and 2, 10000 steps
@@ -49,7 +49,7 @@
 #include <sys/resource.h>
 
 #include "gravity/test_aggregate.hpp"
-#include "lammps.hpp"
+#include "lammps_inputs.hpp"
 #include "measure.hpp"
 #include "rubble/bench/commands.hpp"
 #include "rubble/console/validate.hpp"

@@ -1,5 +1,5 @@
-// lammps.hpp — LAMMPS inputs for the packing `rubble bench step` times
-// (lammps.cpp; used by bench/lammps/compare).
+// lammps_inputs.hpp — LAMMPS inputs for the packing `rubble bench step` times
+// (lammps_inputs.cpp; used by bench/lammps/compare).
 #pragma once
 
 #include <string>

@@ -1,4 +1,4 @@
-// render.cpp — `rubble bench render`: frames per second of the frame
+// render_command.cpp — `rubble bench render`: frames per second of the frame
 // pipeline (render::FramePipeline) writing PNGs only, the MP4 only, and both.
 //
 //   rubble bench render                 N = 3000, stress0 + speed, 1920x1080
