@@ -1,6 +1,6 @@
 # render/record/: a record (or a run as it steps) drawn with the renderer:
 # the frames of `rubble render`, `rubble run`'s [[render]] tables, the
-# reproduction's movie and the Python module's render_record(). A library of
+# reproduction's movie and the Python module's render_frame(). A library of
 # its own because it reads the engine's records and analysis, which the
 # renderer itself never sees (render/ depends on no engine library).
 add_library(rubble_record_render STATIC src/record_render.cpp)
