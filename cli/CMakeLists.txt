@@ -1,4 +1,5 @@
-# cli/: the `rubble` command-line tool, a client of the public API.
+# cli/: the `rubble` command-line tool, a client of the public API: one file
+# per command (options, a call into a library, the printout).
 add_executable(rubble
   main.cpp
   cmd_run.cpp
@@ -7,37 +8,19 @@ add_executable(rubble
   cmd_form.cpp
   cmd_render.cpp
   cmd_export.cpp
-  export_h5md.cpp
   cmd_bench.cpp
-  bench_gravity.cpp
-  bench_accuracy.cpp
-  bench_accuracy_runs.cpp
-  bench_accuracy_report.cpp
-  bench_render.cpp
   cmd_reproduce.cpp)
-# The record rendering behind `rubble render`, a library so that the Python
-# module (python/) draws the very same frames.
-add_library(rubble_tools STATIC progress.cpp record_render.cpp)
-target_include_directories(rubble_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rubble_tools PUBLIC rubble_engine rubble_render PRIVATE rubble_options)
-target_link_libraries(rubble PRIVATE rubble_tools)
 target_compile_definitions(rubble PRIVATE RUBBLE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_options CLI11::CLI11)
-# bench_gravity.cpp: the test aggregates (engine/src/gravity) and the -ffast-math yardstick.
-target_link_libraries(rubble PRIVATE rubble_gravity_baseline)
-# bench_step.cpp: `rubble bench step` (stage costs and per-step latency);
-# bench_lammps.cpp: the same packing as LAMMPS inputs (bench/lammps/compare).
-target_sources(rubble PRIVATE bench_step.cpp bench_lammps.cpp)
-# cmd_reproduce.cpp: `rubble reproduce` (runs, figures, 1D chains, REPORT.md).
-target_sources(rubble PRIVATE reproduce_cases.cpp reproduce_chain1d.cpp reproduce_figures.cpp
-  reproduce_draw.cpp reproduce_maps.cpp reproduce_plots.cpp
-  reproduce_realizations.cpp)
+target_link_libraries(rubble PRIVATE rubble_engine rubble_render rubble_record_render rubble_console
+  rubble_options CLI11::CLI11)
+# cmd_bench.cpp: `rubble bench`, whose subcommands live with the benchmarks (bench/commands/).
+target_link_libraries(rubble PRIVATE rubble_bench_commands)
+# cmd_reproduce.cpp: `rubble reproduce`, the options of the paper reproduction (reproduce/).
+target_link_libraries(rubble PRIVATE rubble_reproduce)
 # cmd_sweep.cpp: `rubble sweep` (ensembles and parameter sweeps, see cli/sweep.hpp).
 target_sources(rubble PRIVATE cmd_sweep.cpp sweep_task.cpp sweep_schedule.cpp sweep_mpi.cpp
   sweep_summary.cpp)
 target_link_libraries(rubble PRIVATE PkgConfig::TOMLPP)
-# sweep_summary.cpp writes the sweep's summary.h5 with the HDF5 C API.
-target_link_libraries(rubble PRIVATE HDF5::HDF5)
 # MPI (optional): `mpirun -n K rubble sweep` spreads the cases over K ranks.
 # On when found (Debian: libopenmpi-dev); -DRUBBLE_MPI=OFF builds without.
 option(RUBBLE_MPI "Build rubble sweep with MPI when an MPI library is found" ON)

@@ -6,11 +6,11 @@
 
 #include "commands.hpp"
 #include "output_folder.hpp"
-#include "record_render.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
 #include "rubble/render/layers.hpp"
-#include "validate.hpp"
+#include "rubble/render/record_render.hpp"
 
 namespace rubble::cli {
 
@@ -77,7 +77,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--frames", opt->frames,
                   "PNGs of these frames: 0,5,10 or 0-20 or all (default); the movie has all");
   cmd->add_option("--taus", opt->taus, "PNGs of the frames nearest these tau values")
-      ->check(number_in(0, 1e300));
+      ->check(console::number_in(0, 1e300));
   cmd->add_option("--png-every", opt->png_every, "PNGs of every K-th frame (frame 0 first)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("-o,--out", opt->out,
@@ -87,7 +87,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--name", opt->name, "Output stem: NAME_NNNN.png, NAME.mp4")
       ->capture_default_str();
   cmd->add_option("--fps", opt->fps, "Movie frame rate")
-      ->check(integer_in(1, 240))
+      ->check(console::integer_in(1, 240))
       ->capture_default_str();
   cmd->add_option("--u-threshold", opt->u_threshold, "Speed layer: transparent below (v0 units)")
       ->capture_default_str();
@@ -95,7 +95,7 @@ void add_render_command(CLI::App& app) {
   cmd->add_flag("--no-png", opt->no_png, "Write the movie only");
   cmd->add_flag("--force", opt->force, "Replace existing PNGs and movie of the same name");
   cmd->callback([opt] {
-    RenderJob job;
+    render::RenderJob job;
     job.name = opt->name;
     job.layers = render::parse_layer_list(opt->layers);
     job.frames = parse_frames(opt->frames);
@@ -119,7 +119,8 @@ void add_render_command(CLI::App& app) {
     std::filesystem::create_directories(dir, ec);
     if (ec) throw Error(dir + ": cannot create output folder: " + ec.message());
     const FolderLock lock(dir);  // one writer per folder
-    const RenderOutputs o = render_record_with_progress("render", opt->record, job, dir);
+    const render::RenderOutputs o =
+        render::render_record_with_progress("render", opt->record, job, dir);
     if (!o.pngs.empty())
       std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
     if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());

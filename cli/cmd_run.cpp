@@ -12,12 +12,12 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "progress.hpp"
-#include "record_render.hpp"
+#include "rubble/console/progress.hpp"
+#include "rubble/console/validate.hpp"
 #include "rubble/error.hpp"
 #include "rubble/folder_lock.hpp"
+#include "rubble/render/record_render.hpp"
 #include "rubble/runner.hpp"
-#include "validate.hpp"
 
 namespace rubble::cli {
 
@@ -110,7 +110,7 @@ int live_render_step_threads() {
   return std::max(1, cores - 1);
 }
 
-void print_outputs(const RenderOutputs& o) {
+void print_outputs(const render::RenderOutputs& o) {
   if (!o.pngs.empty())
     std::printf("frames: %s ... (%zu PNG)\n", o.pngs.front().c_str(), o.pngs.size());
   if (!o.movie.empty()) std::printf("movie:  %s\n", o.movie.c_str());
@@ -132,7 +132,7 @@ class LiveRenders {
     for (std::size_t k = 0; k < renders_.size(); ++k) {
       if (!renders_[k]) continue;
       try {
-        const RenderOutputs o = renders_[k]->finish();
+        const render::RenderOutputs o = renders_[k]->finish();
         std::fprintf(stderr, "render %s: %d frames (while stepping), done %.1f s after the start\n",
                      sc_.renders[k].name.c_str(), o.frames, o.seconds);
         print_outputs(o);
@@ -149,10 +149,10 @@ class LiveRenders {
     if (index_ == 0) {
       for (const RenderSpec& r : sc_.renders) {
         try {
-          RenderJob job = render_job_of(r);
+          render::RenderJob job = render::render_job_of(r);
           job.overwrite = force_;
-          renders_.push_back(
-              std::make_unique<FrameRender>(job, render_source_of(plan, w, sc_), f, dir_));
+          renders_.push_back(std::make_unique<render::FrameRender>(
+              job, render::render_source_of(plan, w, sc_), f, dir_));
         } catch (const std::exception& e) {
           errors_ +=
               std::string(errors_.empty() ? "" : "\n") + "render " + r.name + ": " + e.what();
@@ -176,7 +176,7 @@ class LiveRenders {
   const Scenario& sc_;
   std::string dir_;
   bool force_ = false;
-  std::vector<std::unique_ptr<FrameRender>> renders_;
+  std::vector<std::unique_ptr<render::FrameRender>> renders_;
   std::string errors_;
   int index_ = 0;
 };
@@ -201,21 +201,21 @@ void add_run_command(CLI::App& app) {
       ->allow_extra_args(false);
   cmd->add_option("--threads", opt->threads,
                   "Worker threads (default: the scenario's, or all cores)")
-      ->check(integer_in(0, kMaxThreads));
+      ->check(console::integer_in(0, kMaxThreads));
   cmd->add_option("--resume", opt->resume, "Continue RECORD.h5 from its last checkpoint");
   cmd->add_option("--from", opt->from,
                   "Start a new run (in its own -o folder) from frame --frame of this record");
   cmd->add_option("--frame", opt->frame,
                   "With --from: the frame to start from (one the record keeps the state of: "
                   "[output] checkpoint_frames, or its last)")
-      ->check(integer_in(0, 1'000'000'000));
+      ->check(console::integer_in(0, 1'000'000'000));
   cmd->add_flag("--hash", opt->hash,
                 "Print 'state-hash <hex>' of the final state as the last line");
   cmd->add_flag("--explain", opt->explain, "Print what would run, without running");
   cmd->add_flag("--no-render", opt->no_render, "Skip the renders the scenario requests");
   cmd->add_option("--max-steps", opt->max_steps,
                   "Stop after this many steps (leaves a resumable record)")
-      ->check(integer_in(0, kMaxRunSteps));
+      ->check(console::integer_in(0, kMaxRunSteps));
   cmd->callback([opt] {
     const Scenario sc = load_scenario(opt->scenario, opt->sets);
     // The renders run while the world steps: each recorded frame goes to
@@ -247,9 +247,9 @@ void add_run_command(CLI::App& app) {
     }
     ro.max_steps = opt->max_steps;
     ro.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
-    std::unique_ptr<Progress> progress;
+    std::unique_ptr<console::Progress> progress;
     ro.progress = [&progress](std::int64_t k, std::int64_t total, double t) {
-      if (!progress) progress = std::make_unique<Progress>("run", total);
+      if (!progress) progress = std::make_unique<console::Progress>("run", total);
       progress->update(k, t);
     };
     LiveRenders renders(
@@ -271,9 +271,10 @@ void add_run_command(CLI::App& app) {
       for (const RenderSpec& r : sc.renders) {
         // A resumed run's renders are its own outputs (none were drawn while
         // it stepped): replaced; a fresh run replaces only with --force.
-        RenderJob job = render_job_of(r);
+        render::RenderJob job = render::render_job_of(r);
         job.overwrite = opt->force || !opt->resume.empty();
-        print_outputs(render_record_with_progress("render " + r.name, res.record_path, job, dir));
+        print_outputs(
+            render::render_record_with_progress("render " + r.name, res.record_path, job, dir));
       }
     }
     if (opt->hash) std::printf("state-hash %016" PRIx64 "\n", res.state_hash);
