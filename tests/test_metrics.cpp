@@ -94,6 +94,12 @@ TEST(Structure, SquarePackingFillingCoordinationGyration) {
     }
   }
   EXPECT_EQ(s.stressed_particles, L * M);
+  // The hull rule: the hull of the disks is the square of side (L - 1) a +
+  // 2r (M likewise) with its four corners rounded off (r^2 (1 - pi / 4)
+  // each). The sampled outlines miss < 1e-3 r^2 per corner arc.
+  const double hull =
+      ((L - 1) * a + 2 * r) * ((M - 1) * a + 2 * r) - 4 * r * r * (1 - std::numbers::pi / 4);
+  EXPECT_NEAR(s.filling_fraction_hull, L * M * std::numbers::pi * r * r / hull, 2e-5);
 }
 
 TEST(Structure, StatisticsAreConsistent) {

@@ -247,6 +247,12 @@ struct StructureReport {
   // Network particles count pi r^2 minus the circular segments their outer
   // edges cut off; rattlers count pi r^2 when their centre is inside.
   double filling_fraction = 0;
+  // Filling fraction by a second rule: all disk area over the area of the
+  // convex hull of the disks, which also counts the boundary layer's voids
+  // and the hollows of the outline. The paper (Sec. 3.1, 0.75-0.79) does
+  // not state its rule; on the shipped N ~ 3000 aggregates this one reads
+  // 0.02-0.03 below the polygon rule.
+  double filling_fraction_hull = 0;
   double com_x = 0, com_y = 0;    // centre of mass (m)
   double radius_of_gyration = 0;  // R_g = sqrt(sum m r^2 / sum m) about the COM (m)
 };

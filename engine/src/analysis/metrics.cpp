@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,6 +59,43 @@ void require_length(std::size_t got, std::size_t n, const char* what, const char
     throw Error(std::string(call) + ": " + what + " has " + std::to_string(got) +
                 " entries, expected " + std::to_string(n));
   }
+}
+
+// Area of the convex hull of the disks (x, y, radius): each outline
+// sampled at kOutline points, hull by Andrew's monotone chain. The sampled
+// hull lies inside the true one and misses at most r^2/2 (theta - sin
+// theta) per arc of theta = 2 pi / kOutline: ~1e-7 of an aggregate's area.
+double disk_hull_area(std::span<const double> x, std::span<const double> y,
+                      std::span<const double> radius) {
+  constexpr int kOutline = 128;
+  std::vector<std::pair<double, double>> pts;
+  pts.reserve(x.size() * kOutline);
+  for (std::size_t p = 0; p < x.size(); ++p) {
+    for (int k = 0; k < kOutline; ++k) {
+      const double a = 2 * std::numbers::pi * k / kOutline;
+      pts.emplace_back(x[p] + radius[p] * std::cos(a), y[p] + radius[p] * std::sin(a));
+    }
+  }
+  if (pts.size() < 3) return 0;
+  std::sort(pts.begin(), pts.end());
+  std::vector<std::pair<double, double>> hull(2 * pts.size());
+  std::size_t h = 0;
+  const auto turn = [](const auto& o, const auto& a, const auto& b) {
+    return cross(a.first - o.first, a.second - o.second, b.first - o.first, b.second - o.second);
+  };
+  for (const auto& q : pts) {  // lower hull
+    while (h >= 2 && turn(hull[h - 2], hull[h - 1], q) <= 0) --h;
+    hull[h++] = q;
+  }
+  for (std::size_t i = pts.size() - 1, lower = h + 1; i-- > 0;) {  // upper hull
+    while (h >= lower && turn(hull[h - 2], hull[h - 1], pts[i]) <= 0) --h;
+    hull[h++] = pts[i];
+  }
+  double area = 0;
+  for (std::size_t i = 0; i + 1 < h; ++i) {
+    area += cross(hull[i].first, hull[i].second, hull[i + 1].first, hull[i + 1].second);
+  }
+  return 0.5 * area;
 }
 
 }  // namespace
@@ -218,6 +256,12 @@ StructureReport analyze_structure(const StructureInput& in, const StructureOptio
       disk -= 0.5 * rp * rp * (delta - std::sin(delta));
     }
     r.filling_fraction = disk / t.boundary_area;
+  }
+  {
+    double disk = 0;
+    for (std::size_t p = 0; p < n; ++p) disk += std::numbers::pi * in.radius[p] * in.radius[p];
+    const double hull = disk_hull_area(in.x, in.y, in.radius);
+    r.filling_fraction_hull = hull > 0 ? disk / hull : 0;
   }
 
   // Centre of mass and radius of gyration (mass weights, about the COM).
