@@ -30,7 +30,8 @@ void print_summary(const RecordAnalysis& a, const std::string& out) {
   std::printf("%s: %d particles, %d frame%s -> %s\n", s.record.c_str(), s.particles, s.frames,
               s.frames == 1 ? "" : "s", out.c_str());
   std::printf("structure (frame 0):\n");
-  std::printf("  filling fraction            %.4f\n", s.filling_fraction);
+  std::printf("  filling fraction            %.4f   (convex-hull rule: %.4f)\n", s.filling_fraction,
+              s.filling_fraction_hull);
   std::printf("  coordination (no rattlers)  %.3f   (all: %.3f, rattlers: %d)\n",
               s.coordination_no_rattlers, s.coordination_all, s.rattlers);
   std::printf("  tessellation rel. error     %.2e   (overlapping quadrons: %.3f%% of area)\n",

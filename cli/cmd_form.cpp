@@ -24,7 +24,8 @@ void write_and_print(const World& w, const RecordMeta& meta, const std::string& 
   const Units& units = st.units;
   std::printf("aggregate: %s\n", out.c_str());
   std::printf("  particles                 %d\n", w.size());
-  std::printf("  filling fraction          %.4f   (paper: 0.75-0.79)\n", st.filling_fraction);
+  std::printf("  filling fraction          %.4f   (paper: 0.75-0.79; convex-hull rule %.4f)\n",
+              st.filling_fraction, st.filling_fraction_hull);
   std::printf("  coordination (no rattl.)  %.3f    (paper: slightly above 3)\n",
               st.coordination_no_rattlers);
   std::printf("  rattlers                  %d\n", st.rattlers);

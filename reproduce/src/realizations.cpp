@@ -182,6 +182,7 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
     r.coordination = s.coordination_no_rattlers;
     r.coordination_bulk = s.coordination_bulk;
     r.filling = s.filling_fraction;
+    r.filling_hull = s.filling_fraction_hull;
     r.p_trace_above_100 = s.p_trace_above;
     r.median_over_max = s.median_over_max;
     r.overlapping_quadron_fraction = s.tessellation.overlap_fraction();
@@ -252,8 +253,10 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
       [](const RealizationClaims& r) { return r.coordination; });
   row("bulk coordination (network particles off the outer boundary)", "slightly above 3", "%.3f",
       [](const RealizationClaims& r) { return r.coordination_bulk; });
-  row("filling fraction", "0.75 - 0.79", "%.3f",
+  row("filling fraction (boundary polygon)", "0.75 - 0.79", "%.3f",
       [](const RealizationClaims& r) { return r.filling; });
+  row("filling fraction (convex hull of the disks)", "0.75 - 0.79", "%.3f",
+      [](const RealizationClaims& r) { return r.filling_hull; });
   row("overlapping quadrons (area fraction)", "< 0.0022", "%.4f",
       [](const RealizationClaims& r) { return r.overlapping_quadron_fraction; });
   row("P(\\|Tr(sigma0)\\| > 100)", "0.0073", "%.4f",

@@ -89,14 +89,19 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
         "by < 2% (signed sums: 0.069-0.112) and the maximum is a bulk particle (mostly a "
         "2-contact d = 5 m chain link), not one of the boundary layer." +
             small);
-    row("filling fraction", "0.75 - 0.79", num("%.3f", s.filling_fraction),
+    row("filling fraction (boundary polygon)", "0.75 - 0.79", num("%.3f", s.filling_fraction),
         s.filling_fraction >= 0.75 && s.filling_fraction <= 0.79,
-        "along every formation knob measured (friction, rolling resistance and where it acts) "
-        "Z and the filling fraction move together, dZ/dphi ~ 8 "
-        "(bench/results/formation-2026-12-19.md): the protocol chosen for Z ~ 3 packs to "
-        "~0.81, Table 1's values throughout gave 0.770 at Z 2.76. Our boundary rule (disk "
-        "area inside the polygon through the outer contacts) may also differ from the paper's "
-        "unstated one.");
+        "the rule: disk area inside the polygon through the outer contacts, over its area; "
+        "the paper does not state its rule. Along every formation knob measured (friction "
+        "during the collapse up to 10, rolling resistance and where it acts, softening, drag, "
+        "annulus width) a packing with Z ~ 3 has ~0.81 by this rule; Table 1's values "
+        "throughout gave 0.770 at Z 2.76 (bench/results/formation-2026-12-19.md).");
+    row("filling fraction (convex hull of the disks)", "0.75 - 0.79",
+        num("%.3f", s.filling_fraction_hull),
+        s.filling_fraction_hull >= 0.75 && s.filling_fraction_hull <= 0.79,
+        "the rule: all disk area over the area of the disks' convex hull, which counts the "
+        "boundary layer's voids and the outline's hollows (0.02-0.03 below the polygon rule on "
+        "every shipped aggregate).");
     row("coordination number (no rattlers)", "slightly above 3",
         num("%.2f", s.coordination_no_rattlers),
         s.coordination_no_rattlers > 3 && s.coordination_no_rattlers < 3.6,

@@ -218,12 +218,14 @@ World load_checkpoint(const std::string& path, int threads);
 // Aggregate files (what `rubble form` and a sweep's formations write): a
 // record with one frame (contacts, stress, coordination) and the checkpoint,
 // its units and structure in the metadata (extra.filling_fraction and
-// extra.coordination_no_rattlers, "%.6f"; extra.particle_order = "spatial").
+// extra.coordination_no_rattlers, "%.6f"; extra.filling_fraction_hull, the
+// convex-hull rule; extra.particle_order = "spatial").
 // The world should be at rest with its clock reset. Throws like
 // RecordWriter. Returns the structure it stored.
 struct AggregateSummary {
   Units units{};  // computed from the world's state
   double filling_fraction = 0, coordination_no_rattlers = 0;
+  double filling_fraction_hull = 0;  // StructureReport::filling_fraction_hull
   int rattlers = 0;
 };
 AggregateSummary write_aggregate(const World& world, RecordMeta meta, const std::string& path,

@@ -47,7 +47,8 @@ struct AnalysisSummary {
   std::string record;  // the record's path as given
   int particles = 0, frames = 0;
   double filling_fraction = 0, coordination_all = 0, coordination_no_rattlers = 0;
-  double coordination_bulk = 0;  // network particles off the outer boundary
+  double filling_fraction_hull = 0;  // StructureReport::filling_fraction_hull
+  double coordination_bulk = 0;      // network particles off the outer boundary
   int bulk_particles = 0, rattlers = 0;
   double tessellation_rel_error = 0, overlapping_quadron_fraction = 0, particle_area_excess = 0;
   int nonpositive_area_count = 0, nonpositive_signed_area_count = 0;

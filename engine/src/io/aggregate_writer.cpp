@@ -30,11 +30,13 @@ AggregateSummary write_aggregate(const World& world, RecordMeta meta, const std:
   sum.units = compute_units(s.x, s.y, s.radius, s.mass, world.def().gravitational_constant);
   const StructureReport st = analyze_structure(structure_input(world, sum.units), {});
   sum.filling_fraction = st.filling_fraction;
+  sum.filling_fraction_hull = st.filling_fraction_hull;
   sum.coordination_no_rattlers = st.coordination_no_rattlers;
   sum.rattlers = st.rattlers;
 
   meta.units = sum.units;
   meta.extra["filling_fraction"] = fixed6(st.filling_fraction);
+  meta.extra["filling_fraction_hull"] = fixed6(st.filling_fraction_hull);
   meta.extra["coordination_no_rattlers"] = fixed6(st.coordination_no_rattlers);
   meta.extra["particle_order"] = "spatial";
   std::vector<double> stress;

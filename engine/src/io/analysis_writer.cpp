@@ -145,6 +145,7 @@ void write_structure_h5(const RecordAnalysis& a, H5Out& h5) {
   h5.doubles(gs, "histogram_edges", s.histogram_edges);
   h5.doubles(gs, "histogram_density", s.histogram_density);
   h5.attr(gs, "filling_fraction", s.filling_fraction);
+  h5.attr(gs, "filling_fraction_hull", s.filling_fraction_hull);
   h5.attr(gs, "coordination_all", s.coordination_all);
   h5.attr(gs, "coordination_no_rattlers", s.coordination_no_rattlers);
   h5.attr(gs, "coordination_bulk", s.coordination_bulk);
@@ -241,6 +242,7 @@ std::vector<SummaryField> summary_fields(const AnalysisSummary& s) {
       {"particles", static_cast<double>(s.particles)},
       {"frames", static_cast<double>(s.frames)},
       {"filling_fraction", s.filling_fraction},
+      {"filling_fraction_hull", s.filling_fraction_hull},
       {"coordination_all", s.coordination_all},
       {"coordination_no_rattlers", s.coordination_no_rattlers},
       {"coordination_bulk", s.coordination_bulk},

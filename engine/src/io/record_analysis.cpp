@@ -89,6 +89,7 @@ ImpactRecord find_impact(const RecordAnalysisOptions& opt, const RecordReader& r
 void summarise_structure(const StructureReport& r, const RecordAnalysis& a, AnalysisSummary& s) {
   const QuadronTessellation& t = r.tessellation;
   s.filling_fraction = r.filling_fraction;
+  s.filling_fraction_hull = r.filling_fraction_hull;
   s.coordination_all = r.coordination_all;
   s.coordination_no_rattlers = r.coordination_no_rattlers;
   s.coordination_bulk = r.coordination_bulk;

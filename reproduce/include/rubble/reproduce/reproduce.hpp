@@ -120,6 +120,7 @@ Interval interval95(const std::vector<double>& values);
 inline constexpr std::array<double, 3> kShareTaus = {2.65e-4, 1.59e-3, 2.92e-3};
 struct RealizationClaims {
   double coordination = NAN, filling = NAN, overlapping_quadron_fraction = NAN;
+  double filling_hull = NAN;  // the convex-hull rule
   double p_trace_above_100 = NAN, median_over_max = NAN;
   double eta_min_u1 = NAN, eta_min_u1000 = NAN;
   // The same over the frames where S2 still holds >= 10% of its pre-impact
