@@ -41,6 +41,13 @@ namespace {
 // (time, step, contact index, contacts) are uncompressed: their chunks keep
 // their address and are only ever extended in place.
 constexpr hsize_t kFrameChunkRows = 1;
+// The state's doubles are stored uncompressed: shuffle + deflate (level 1)
+// saved 8-23% of their bytes (positions 15%, velocities 9%, stress 23%) and
+// was a third of the stepping thread's time in a run with N = 3000 and a
+// frame every 25 steps (bench/results/bench_record.txt: the paper's u = 10
+// run 1.6-2x faster without renders, its record 8% larger). Coordination
+// numbers (small integers, 10x smaller deflated) stay compressed.
+constexpr bool kCompressDoubles = false;
 constexpr hsize_t kIndexChunk = 1024;    // rows of /frames/time, step, contact index
 constexpr hsize_t kContactChunk = 4096;  // rows of /frames/contacts (304 KiB)
 
@@ -96,12 +103,13 @@ void io::create_frames(RecordWriter::Impl& r) {
 
   for (std::size_t k = 0; k < std::size(kFrameArrays); ++k) {
     const FrameArray& a = kFrameArrays[k];
-    r.arrays[k].create(r.file, a.path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, row_n, rows, true, w);
+    r.arrays[k].create(r.file, a.path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, row_n, rows,
+                       kCompressDoubles, w);
     h5::write_unit(r.file, a.path, a.unit, w);
   }
   if (r.fields.stress) {
-    r.stress.create(r.file, "/frames/stress", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, row_n4, rows, true,
-                    w);
+    r.stress.create(r.file, "/frames/stress", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, row_n4, rows,
+                    kCompressDoubles, w);
     h5::write_unit(r.file, "/frames/stress", "N/m", w);
   }
   if (r.fields.coordination) {
