@@ -34,6 +34,11 @@ set_target_properties(fuzz_make_seeds PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAK
 # the `rubble` program's own sources, libraries and definitions, with this
 # target's LLVMFuzzerTestOneInput instead of main.cpp.
 if(TARGET rubble)
+  # The tool links MPI::MPI_C when cli/ found MPI; imported targets are
+  # visible only in the folder that found them.
+  if(RUBBLE_MPI)
+    find_package(MPI COMPONENTS C QUIET)
+  endif()
   get_target_property(cli_sources rubble SOURCES)
   get_target_property(cli_libs rubble LINK_LIBRARIES)
   get_target_property(cli_defs rubble COMPILE_DEFINITIONS)
