@@ -141,6 +141,9 @@ struct World::Impl : ParticleArrays {
     return def.effects.gravity_sliced && def.effects.gravity == GravityMode::kSelf &&
            def.effects.gravity_method == GravityMethod::kTree && def.effects.gravity_every > 1;
   }
+  // This evaluation is a slice of the tree built earlier in its cycle (not
+  // a build, nor a full refresh).
+  bool slice_between_builds() const { return sliced_gravity() && gravity_phase > 0 && tree_valid; }
 
   Counters counters;
   StageTimes stage_times;

@@ -234,9 +234,8 @@ GravitySlice World::Impl::current_slice() const {
 }
 
 bool World::Impl::prepare_slice_in_team(int team) {
-  if (!sliced_gravity() || gravity_phase <= 0 || !tree_valid || tree_rebuild || team < 2) {
-    return false;
-  }
+  // A restored world rebuilds its tree first: refresh_gravity() does that.
+  if (!slice_between_builds() || tree_rebuild || team < 2) return false;
   const auto sz = static_cast<std::size_t>(n);
   gravity_tree.prepare_slice(gravity_input(), def.effects.tree_theta,
                              std::span<double>(gax.data(), sz), std::span<double>(gay.data(), sz),
@@ -261,7 +260,7 @@ void World::Impl::refresh_gravity(GravitySideWork side) {
   } else if (!sliced_gravity()) {
     gravity_tree.accelerations(in, e.tree_theta, ax, ay, def.threads, side);
   } else {
-    if (gravity_phase > 0 && tree_valid) {
+    if (slice_between_builds()) {
       if (tree_rebuild) {
         // Restored between two builds: the tree of the stored positions.
         const GravityInput built{std::span<const double>(tree_x.data(), sz),

@@ -100,8 +100,9 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
         num("%.3f", s.filling_fraction_hull),
         s.filling_fraction_hull >= 0.75 && s.filling_fraction_hull <= 0.79,
         "the rule: all disk area over the area of the disks' convex hull, which counts the "
-        "boundary layer's voids and the outline's hollows (0.02-0.03 below the polygon rule on "
-        "every shipped aggregate).");
+        "boundary layer's voids and the outline's hollows (" +
+            num("%.3f", s.filling_fraction - s.filling_fraction_hull) +
+            " below the polygon rule on this aggregate).");
     row("coordination number (no rattlers)", "slightly above 3",
         num("%.2f", s.coordination_no_rattlers),
         s.coordination_no_rattlers > 3 && s.coordination_no_rattlers < 3.6,

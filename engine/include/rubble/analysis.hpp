@@ -250,8 +250,7 @@ struct StructureReport {
   // Filling fraction by a second rule: all disk area over the area of the
   // convex hull of the disks, which also counts the boundary layer's voids
   // and the hollows of the outline. The paper (Sec. 3.1, 0.75-0.79) does
-  // not state its rule; on the shipped N ~ 3000 aggregates this one reads
-  // 0.02-0.03 below the polygon rule.
+  // not state its rule, so both are reported.
   double filling_fraction_hull = 0;
   double com_x = 0, com_y = 0;    // centre of mass (m)
   double radius_of_gyration = 0;  // R_g = sqrt(sum m r^2 / sum m) about the COM (m)

@@ -41,12 +41,10 @@ namespace {
 // (time, step, contact index, contacts) are uncompressed: their chunks keep
 // their address and are only ever extended in place.
 constexpr hsize_t kFrameChunkRows = 1;
-// The state's doubles are stored uncompressed: shuffle + deflate (level 1)
-// saved 8-23% of their bytes (positions 15%, velocities 9%, stress 23%) and
-// was a third of the stepping thread's time in a run with N = 3000 and a
-// frame every 25 steps (bench/results/bench_record.txt: the paper's u = 10
-// run 1.6-2x faster without renders, its record 8% larger). Coordination
-// numbers (small integers, 10x smaller deflated) stay compressed.
+// The state's doubles are stored uncompressed: shuffle + deflate saved
+// little of their (full-entropy mantissa) bytes and ran on the stepping
+// thread at every frame (measured in bench/results/bench_record.txt).
+// Coordination numbers (small integers) deflate well and stay compressed.
 constexpr bool kCompressDoubles = false;
 constexpr hsize_t kIndexChunk = 1024;    // rows of /frames/time, step, contact index
 constexpr hsize_t kContactChunk = 4096;  // rows of /frames/contacts (304 KiB)

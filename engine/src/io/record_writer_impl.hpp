@@ -46,8 +46,8 @@ struct RecordWriter::Impl {
   // old count and never exposes a frame whose metadata reached the disk
   // only in part. (The count used to be a root attribute; with the root's
   // ~50 attributes in dense storage, rewriting it under SWMR changed the
-  // attribute heap, and one kill in 500 left a root whose attributes could
-  // not be read.)
+  // attribute heap, and a kill inside that rewrite could leave a root whose
+  // attributes cannot be read: bench/results/kill-campaign-2026-12-20.txt.)
   void commit_frames() {
     const auto v = static_cast<std::int64_t>(frames);
     h5::check_status(H5Dwrite(frames_flushed, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &v),
