@@ -41,7 +41,9 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -82,6 +84,7 @@ struct Options {
   std::string lammps_dir;  // --export-lammps: write the first packing's LAMMPS inputs here
   bool json = false;
   bool ab_sliced = false;  // --ab-sliced: gravity_every k all at once vs sliced, side by side
+  std::string latency_trace;  // --latency-trace: every single step's times as CSV
 };
 
 struct Row {
@@ -222,6 +225,27 @@ double at_quantile(const std::vector<double>& sorted, double q) {
   return sorted[std::min(k, sorted.size() - 1)];
 }
 
+// One CSV line per single step, in the order run: which step of the
+// gravity cycle it was and its wall and thread-CPU milliseconds, so a tail
+// can be told apart (a regular stage every k steps against one-off
+// preemption). Written beside as .partial and renamed, one file per
+// configuration when several are run.
+void write_latency_trace(const std::string& path, int n, int threads,
+                         const std::vector<int>& phase, const std::vector<double>& wall,
+                         const std::vector<double>& cpu) {
+  const std::string name = path + "." + std::to_string(n) + "x" + std::to_string(threads) + ".csv";
+  const std::string partial = name + ".partial";
+  {
+    std::ofstream out(partial);
+    out << "step,phase,wall_ms,cpu_ms\n";
+    for (std::size_t k = 0; k < wall.size(); ++k) {
+      out << k << ',' << phase[k] << ',' << wall[k] << ',' << cpu[k] << '\n';
+    }
+    if (!out) throw std::runtime_error("cannot write the latency trace " + partial);
+  }
+  std::filesystem::rename(partial, name);
+}
+
 Row run_one(const Options& o, int n, int threads, bool export_lammps) {
   Row r;
   r.threads = threads;
@@ -290,6 +314,7 @@ Row run_one(const Options& o, int n, int threads, bool export_lammps) {
     cpu[k] = 1e3 * (thread_cpu_seconds() - c0);
   }
   r.minor_faults = minor_faults() - faults0;
+  if (!o.latency_trace.empty()) write_latency_trace(o.latency_trace, n, threads, phase, latency, cpu);
   // A caller idle between frames: the worker threads have gone to sleep.
   for (int k = 0; k < 5; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -493,6 +518,8 @@ void add_step_command(CLI::App& bench) {
   cmd->add_flag("--ab-sliced", opts->ab_sliced,
                 "Per-step CPU time of gravity every k steps all at once vs sliced, "
                 "alternating blocks in one process (JSON lines)");
+  cmd->add_option("--latency-trace", opts->latency_trace,
+                  "Also write each single step's phase, wall and CPU ms to PREFIX.NxT.csv");
   cmd->add_flag("--no-gravity", opts->no_gravity,
                 "Contacts only (the step LAMMPS's in.contacts times; see --export-lammps)");
   cmd->add_option("--warmup", opts->warmup, "Untimed steps before timing")->capture_default_str();
