@@ -124,5 +124,37 @@ TEST(Writers, RenderReplacesPngsAndMoviesOnlyWithForce) {
   EXPECT_EQ(run_cli(args + " --no-png --name movie --force").status, 0);
 }
 
+// `bench step --latency-trace`: one CSV row per single step, the gravity
+// phase cycling with the step count, written whole under its final name.
+TEST(Writers, BenchStepLatencyTraceHasOneRowPerSingleStep) {
+  const std::string dir = fresh_test_dir("Writers", "LatencyTrace");
+  const Cli res = run_cli(
+      "bench step --source synthetic --n 200 --threads 1 --steps 50 --warmup 10 "
+      "--latency-steps 40 --gravity-every 5 --gravity-sliced --json --latency-trace " +
+      dir + "/trace");
+  ASSERT_EQ(res.status, 0) << res.output;
+  std::ifstream in(dir + "/trace.200x1.csv");
+  ASSERT_TRUE(in) << res.output;
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "step,phase,wall_ms,cpu_ms");
+  int rows = 0, previous_phase = -1;
+  while (std::getline(in, line)) {
+    int step = -1, phase = -1;
+    double wall = -1, cpu = -1;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%d,%d,%lf,%lf", &step, &phase, &wall, &cpu), 4) << line;
+    EXPECT_EQ(step, rows);
+    if (previous_phase >= 0) {
+      EXPECT_EQ(phase, (previous_phase + 1) % 5) << line;
+    }
+    EXPECT_GT(wall, 0);
+    EXPECT_GE(cpu, 0);
+    previous_phase = phase;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 40);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/trace.200x1.csv.partial"));
+}
+
 }  // namespace
 }  // namespace rubble

@@ -18,8 +18,11 @@
 // is the first thread's, its waits for the second included). Also: the
 // very first step() after loading (first_step_ms), the worst of 5 steps
 // each after 20 ms asleep (idle_step_ms: worker threads waking up), and the
-// page faults during the single steps. Stage times are World::stage_times()
-// over the runs divided by their steps: contact = broadphase + narrow phase +
+// page faults during the single steps. --latency-trace PREFIX writes every
+// single step (its phase in the gravity cycle, wall and CPU ms) to
+// PREFIX.NxT.csv, to tell a stage that lands every k steps from host noise.
+// Stage times are World::stage_times() over the runs divided by their
+// steps: contact = broadphase + narrow phase +
 // force accumulation, gravity = gravity + drag, integrate = kicks and drift.
 // The analysis hook is frame_stress() (quadrons + particle stress, what a run
 // computes at each output frame), timed separately: the minimum of 20 calls.
@@ -83,7 +86,7 @@ struct Options {
   std::string aggregate;
   std::string lammps_dir;  // --export-lammps: write the first packing's LAMMPS inputs here
   bool json = false;
-  bool ab_sliced = false;  // --ab-sliced: gravity_every k all at once vs sliced, side by side
+  bool ab_sliced = false;     // --ab-sliced: gravity_every k all at once vs sliced, side by side
   std::string latency_trace;  // --latency-trace: every single step's times as CSV
 };
 
@@ -230,9 +233,8 @@ double at_quantile(const std::vector<double>& sorted, double q) {
 // can be told apart (a regular stage every k steps against one-off
 // preemption). Written beside as .partial and renamed, one file per
 // configuration when several are run.
-void write_latency_trace(const std::string& path, int n, int threads,
-                         const std::vector<int>& phase, const std::vector<double>& wall,
-                         const std::vector<double>& cpu) {
+void write_latency_trace(const std::string& path, int n, int threads, const std::vector<int>& phase,
+                         const std::vector<double>& wall, const std::vector<double>& cpu) {
   const std::string name = path + "." + std::to_string(n) + "x" + std::to_string(threads) + ".csv";
   const std::string partial = name + ".partial";
   {
@@ -314,7 +316,8 @@ Row run_one(const Options& o, int n, int threads, bool export_lammps) {
     cpu[k] = 1e3 * (thread_cpu_seconds() - c0);
   }
   r.minor_faults = minor_faults() - faults0;
-  if (!o.latency_trace.empty()) write_latency_trace(o.latency_trace, n, threads, phase, latency, cpu);
+  if (!o.latency_trace.empty())
+    write_latency_trace(o.latency_trace, n, threads, phase, latency, cpu);
   // A caller idle between frames: the worker threads have gone to sleep.
   for (int k = 0; k < 5; ++k) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
