@@ -2,7 +2,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <thread>
 
 #include "commands.hpp"
 #include "rubble/aggregate.hpp"
@@ -93,9 +92,7 @@ void add_form_command(CLI::App& app) {
     FormationReport report;
     console::Progress progress("form", 0);
     World w = form_aggregate(
-        sc,
-        threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
-        report, [&](const FormationStatus& st) {
+        sc, threads > 0 ? threads : all_cores(), report, [&](const FormationStatus& st) {
           char extra[160];
           std::snprintf(
               extra, sizeof extra, "[%s] KE/|U0| = %.2e, network stable %lld steps, %d contacts",

@@ -8,7 +8,6 @@
 #include <functional>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "commands.hpp"
@@ -106,8 +105,7 @@ void explain(const Scenario& sc, int threads) {
 // Step threads of a run whose renders draw while it steps: all cores but
 // one (at least one).
 int live_render_step_threads() {
-  const int cores = static_cast<int>(std::thread::hardware_concurrency());
-  return std::max(1, cores - 1);
+  return std::max(1, all_cores() - 1);
 }
 
 void print_outputs(const render::RenderOutputs& o) {

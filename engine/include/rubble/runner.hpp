@@ -65,6 +65,10 @@ struct RunResult {
   std::uint64_t state_hash = 0;
 };
 
+// "All cores": the worker threads a command uses when none is asked for
+// (std::thread::hardware_concurrency(), at least 1).
+int all_cores();
+
 // The initial world of a scenario: its aggregate file, or formed from its
 // distribution (reporting through log). The scenario's material (if its
 // [material] table is present), effects and thread count are applied.

@@ -43,7 +43,7 @@ int resolve_threads(const Scenario& sc, int requested) {
   }
   if (requested > 0) return requested;
   if (sc.run.threads > 0) return sc.run.threads;
-  return std::max(1u, std::thread::hardware_concurrency());
+  return all_cores();
 }
 
 std::string fmt(const char* f, double v) {
@@ -183,6 +183,10 @@ std::string check_restart_source(const Scenario& sc, const RunOptions& opt, cons
 }
 
 }  // namespace
+
+int all_cores() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
 
 World initial_world(const Scenario& sc, int threads,
                     const std::function<void(const std::string&)>& log) {
