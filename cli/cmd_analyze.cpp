@@ -48,9 +48,12 @@ void print_summary(const RecordAnalysis& a, const std::string& out) {
   if (!s.has_propagation) return;
   std::printf(
       "impact: particle %d, u_impact = %.4g (%s), u_th = %.4g\n"
-      "  frames %d, tau %.4g .. %.4g, D final %.4g, eta %.3f .. %.3f, scattered %d\n",
+      "  frames %d, tau %.4g .. %.4g, D final %.4g, eta %.3f .. %.3f, scattered %d\n"
+      "  response delay, non-chain - chain at the same distance: %.3g t0 "
+      "(chains first in %d of %d distance bins)\n",
       s.impact_particle, s.u_impact, s.impact_source.c_str(), s.u_threshold, s.frames,
-      a.frames.front().tau, s.tau_final, s.D_final, s.eta_min, s.eta_max, s.scattered_final);
+      a.frames.front().tau, s.tau_final, s.D_final, s.eta_min, s.eta_max, s.scattered_final,
+      s.response_delay, s.response_delay_chain_first, s.response_delay_bins);
 }
 
 void run_analyze(const Options& opt) {

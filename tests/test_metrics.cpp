@@ -354,6 +354,88 @@ TEST(Propagation, DistanceSectorsWindowSpeedEta) {
   EXPECT_THROW(an.add_frame(fc), rubble::Error);
 }
 
+// Responders and the response delay: the impacted particle 0 at the
+// origin; six particles in distance bin 1 (at 1.5) and six in bin 2 (at 2.5),
+// three chain and three non-chain in each; one non-chain particle far out
+// (bin 10, alone). |Tr| ranks 0 and the six chain particles in S1 (7 of 14).
+TEST(Propagation, RespondersAndResponseDelayPerDistanceBin) {
+  std::vector<double> x{0}, y{0}, trace{-100};
+  for (double d : {1.5, 2.5}) {
+    for (int k = 0; k < 6; ++k) {
+      const double a = 2 * std::numbers::pi * (k + 0.5) / 6;
+      x.push_back(d * std::cos(a));
+      y.push_back(d * std::sin(a));
+      trace.push_back(k < 3 ? -50.0 - k : -5.0 - k);  // 1..3 and 7..9 chain
+    }
+  }
+  x.push_back(10.5);
+  y.push_back(0);
+  trace.push_back(-1);
+  const std::size_t n = x.size();
+  const std::vector<double> m(n, 1.0), r(n, 0.25);
+  const std::vector<std::int32_t> coord(n, 1);
+  rubble::PropagationSetup s;
+  s.x = x;
+  s.y = y;
+  s.mass = m;
+  s.radius = r;
+  s.pre_trace = trace;
+  s.pre_coordination = coord;
+  s.units.l0 = 1;
+  s.units.t0 = 2;
+  s.units.v0 = 0.5;
+  s.dt = 0.01;
+  s.impact_time = 0.5;
+  s.impact_particle = 0;
+  s.impact_dir_x = 1;
+  s.impact_dir_y = 0;
+  s.u_impact = 4;  // u_th = 0.04
+  rubble::PropagationAnalyzer an(s, rubble::PropagationOptions{});
+  const std::vector<double> zero(n, 0.0);
+  auto frame = [&](std::int64_t step, const std::vector<int>& moving) {
+    std::vector<double> u(n, 0.0);
+    u[0] = 4;
+    for (int p : moving) u[static_cast<std::size_t>(p)] = 1.0;
+    const std::vector<double> vy = speeds(u, s.units.v0);
+    rubble::PropagationFrame f;
+    f.step = step;
+    f.time = 0.01 * static_cast<double>(step);
+    f.x = x;
+    f.y = y;
+    f.vx = zero;
+    f.vy = vy;
+    return an.add_frame(f);
+  };
+  // tau 0.25: bin 1's chain particles and one of its non-chain particles.
+  const rubble::FrameMetrics A = frame(100, {1, 2, 3, 4});
+  EXPECT_EQ(A.responded_response, 4);
+  EXPECT_EQ(A.responded_chain, 3);
+  EXPECT_DOUBLE_EQ(A.responded_chain_chance, 2.0);  // 4 in a bin half chain
+  // tau 0.5: those four at rest; bin 1's other non-chain particles and bin
+  // 2's chain particles move. Responders keep the four at rest.
+  const rubble::FrameMetrics B = frame(150, {5, 6, 7, 8, 9});
+  EXPECT_EQ(B.moving_response, 5);
+  EXPECT_EQ(B.moving_chain, 3);
+  EXPECT_EQ(B.responded_response, 9);
+  EXPECT_EQ(B.responded_chain, 6);
+  EXPECT_DOUBLE_EQ(B.responded_chain_chance, 4.5);
+  // tau 0.75: two of bin 2's non-chain particles; its third never moves.
+  frame(200, {10, 11});
+  const std::vector<double>& tau = an.response_tau();
+  EXPECT_TRUE(std::isnan(tau[0]));
+  EXPECT_DOUBLE_EQ(tau[1], 0.25);
+  EXPECT_DOUBLE_EQ(tau[5], 0.5);
+  EXPECT_DOUBLE_EQ(tau[10], 0.75);
+  EXPECT_TRUE(std::isinf(tau[12]));
+  // Bin 1: chain median 0.25, non-chain {0.25, 0.5, 0.5} median 0.5;
+  // bin 2: chain 0.5, non-chain {0.75, 0.75, inf} median 0.75. Both weigh 6;
+  // the far bin has one particle and stays out.
+  const auto d = an.response_delay();
+  EXPECT_EQ(d.bins, 2);
+  EXPECT_EQ(d.bins_chain_first, 2);
+  EXPECT_DOUBLE_EQ(d.delay, 0.25);
+}
+
 TEST(Propagation, SectorsAnticlockwiseFromImpactDirection) {
   Cross c;
   rubble::PropagationSetup s = c.setup();

@@ -188,6 +188,9 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   res.impact_dir[1] = a.impact.direction[1];
   res.impact_x = a.impact_x;
   res.impact_y = a.impact_y;
+  res.response_delay = a.summary.response_delay;
+  res.response_delay_bins = a.summary.response_delay_bins;
+  res.response_delay_chain_first = a.summary.response_delay_chain_first;
   res.ran = true;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

@@ -198,7 +198,12 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
         r.chain_share[k] = static_cast<double>(f.moving_chain) / f.moving_response;
         r.chance_share[k] = f.moving_chain_chance / f.moving_response;
       }
+      if (f.responded_response > 0) {
+        r.responder_share[k] = static_cast<double>(f.responded_chain) / f.responded_response;
+        r.responder_chance[k] = f.responded_chain_chance / f.responded_response;
+      }
     }
+    r.response_delay = u10->response_delay;
   }
   if (const CaseResult* c = find_ran(cases, "interior_c")) {
     auto leading = [](const FrameMetrics& f) {
@@ -278,6 +283,16 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
     row("u = 10, tau " + tau + ": movers on chains - chance", "> 0", "%.3f",
         [t](const RealizationClaims& r) { return r.chain_share[t] - r.chance_share[t]; });
   }
+  // Who the response reached, not who still moves: a chain particle that
+  // responded first and is at rest again still counts.
+  for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
+    const std::string tau = num("%.3g", kShareTaus[t]);
+    row("u = 10, tau " + tau + ": responders so far on chains - chance", "> 0", "%.3f",
+        [t](const RealizationClaims& r) { return r.responder_share[t] - r.responder_chance[t]; });
+  }
+  row("u = 10: response delay, non-chain - chain median at the same distance (t0)",
+      "> 0 (non-chain particles respond with a delay)", "%.2e",
+      [](const RealizationClaims& r) { return r.response_delay; });
   static const char* names[] = {"a", "b", "c", "d"};
   for (std::size_t c = 0; c < 4; ++c) {
     row(std::string("rise slope D(2e-3)/2e-3, ") + names[c], "b > c > a > d", "%.2f",

@@ -79,6 +79,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -354,6 +355,13 @@ struct FrameMetrics {
   int moving_response = 0;
   int moving_chain = 0;
   double moving_chain_chance = 0;
+  // The same for the responders: every particle (the impacted one excluded)
+  // that has been faster than u_th in this or an earlier frame. A chain
+  // particle that responded first and has come to rest is still one, so
+  // late frames measure who the response reached, not who is still moving.
+  int responded_response = 0;
+  int responded_chain = 0;
+  double responded_chain_chance = 0;
   std::array<double, 8> D_sector{};  // D per sector (see PropagationAnalyzer)
   std::array<int, 8> moving_sector{};
   double u_w = 0;  // (D(tau) - D(tau - T)) / T, NaN before tau0 + T
@@ -408,6 +416,24 @@ class PropagationAnalyzer {
   double impact_y() const { return impact_y_; }
   // Sector (0..7) of the vector (dx, dy) from the impact point.
   int sector_of(double dx, double dy) const;
+  // When each particle first responded: tau of the first frame it was faster
+  // than u_th, +infinity if it has not yet, NaN for the impacted particle.
+  const std::vector<double>& response_tau() const { return response_tau_; }
+  // Do the non-chain particles respond later than the chain particles at the
+  // same distance? Per pre-impact distance bin (bin_width l0, as the chance
+  // level), the median response tau of its non-chain particles minus that of
+  // its chain particles, over the frames added so far; particles that have
+  // not responded count as responding after the last frame, so a median
+  // stays defined while fewer than half of a class are missing, and a bin
+  // enters only with >= 3 particles of each class and both medians defined.
+  // `delay` is the mean over those bins weighted by their particle counts
+  // (NaN if none), in units of t0; > 0: the chains lead.
+  struct ResponseDelay {
+    double delay = std::numeric_limits<double>::quiet_NaN();
+    int bins = 0;              // bins that entered
+    int bins_chain_first = 0;  // of them, bins where the chain median is earlier
+  };
+  ResponseDelay response_delay() const;
 
  private:
   PropagationOptions options_;
@@ -416,6 +442,8 @@ class PropagationAnalyzer {
   std::int64_t window_steps_ = 1;  // T in steps
   std::vector<std::uint8_t> s1_;
   std::vector<double> chain_chance_;  // per particle: S1 share of its distance bin
+  std::vector<std::size_t> bin_;      // per particle: its pre-impact distance bin
+  std::vector<double> response_tau_;  // per particle: see response_tau()
   int impact_particle_ = 0;
   std::vector<double> radius_;
   std::vector<std::int32_t> pre_coordination_;

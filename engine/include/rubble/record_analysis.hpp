@@ -65,6 +65,11 @@ struct AnalysisSummary {
   std::string impact_source;  // "record", "command line", "guessed from ...", or a mix
   double u_threshold = 0, tau_final = 0, D_final = 0, eta_min = 0, eta_max = 0;
   int scattered_final = 0;
+  // PropagationAnalyzer::response_delay() over the whole run: how much later
+  // (t0 units) non-chain particles respond than chain particles at the same
+  // distance (> 0: the chains lead), and over how many distance bins.
+  double response_delay = 0;
+  int response_delay_bins = 0, response_delay_chain_first = 0;
 };
 
 // One key of the summary: a number (NaN prints null) or a text.

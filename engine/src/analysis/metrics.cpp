@@ -3,6 +3,7 @@
 // of Huang et al. Sec. 3.2-3.3 (D, D per sector, u_w, eta, failures,
 // scattered particles, chain speeds vs distance).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -363,7 +364,8 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
   impact_particle_ = setup.impact_particle;
   {
     const double l_bin = options_.bin_width * units_.l0;
-    std::vector<std::size_t> bin(n_);
+    std::vector<std::size_t>& bin = bin_;
+    bin.assign(n_, 0);
     std::vector<double> in_bin, chain_in_bin;
     for (std::size_t p = 0; p < n_; ++p) {
       const double d = std::hypot(setup.x[p] - impact_x_, setup.y[p] - impact_y_);
@@ -378,6 +380,8 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
     chain_chance_.resize(n_);
     for (std::size_t p = 0; p < n_; ++p) chain_chance_[p] = chain_in_bin[bin[p]] / in_bin[bin[p]];
   }
+  response_tau_.assign(n_, std::numeric_limits<double>::infinity());
+  response_tau_[static_cast<std::size_t>(impact_particle_)] = std::nan("");
   pre_flags_ = PreImpactFlags(setup.pre_contacts);
   pre_coordination_.assign(n_, 0);
   for (std::size_t p = 0; p < setup.pre_coordination.size(); ++p) {
@@ -400,6 +404,38 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
   }
   rg_ = std::sqrt(i2 / msum);
   if (!(rg_ > 0)) throw Error("PropagationAnalyzer: radius of gyration is zero");
+}
+
+PropagationAnalyzer::ResponseDelay PropagationAnalyzer::response_delay() const {
+  ResponseDelay r;
+  std::size_t bins = 0;
+  for (std::size_t b : bin_) bins = std::max(bins, b + 1);
+  // Per bin and class (0 non-chain, 1 chain) the response taus, +inf for
+  // those that have not responded; the impacted particle (NaN) left out.
+  std::vector<std::array<std::vector<double>, 2>> taus(bins);
+  for (std::size_t p = 0; p < n_; ++p) {
+    if (std::isnan(response_tau_[p])) continue;
+    taus[bin_[p]][s1_[p] ? 1 : 0].push_back(response_tau_[p]);
+  }
+  // The median of a class: +inf (undefined) when its middle is missing.
+  auto median = [](std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t k = v.size();
+    return k % 2 == 1 ? v[k / 2] : 0.5 * (v[k / 2 - 1] + v[k / 2]);
+  };
+  double sum = 0, weight = 0;
+  for (auto& pair : taus) {
+    if (pair[0].size() < 3 || pair[1].size() < 3) continue;
+    const double non_chain = median(pair[0]), chain = median(pair[1]);
+    if (!std::isfinite(non_chain) || !std::isfinite(chain)) continue;
+    const double w = static_cast<double>(pair[0].size() + pair[1].size());
+    sum += w * (non_chain - chain);
+    weight += w;
+    ++r.bins;
+    r.bins_chain_first += chain < non_chain ? 1 : 0;
+  }
+  if (weight > 0) r.delay = sum / weight;
+  return r;
 }
 
 int PropagationAnalyzer::sector_of(double dx, double dy) const {
@@ -448,7 +484,13 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
         ++f.moving_response;
         f.moving_chain += s1_[p] ? 1 : 0;
         f.moving_chain_chance += chain_chance_[p];
+        if (std::isinf(response_tau_[p])) response_tau_[p] = f.tau;
       }
+    }
+    if (std::isfinite(response_tau_[p])) {
+      ++f.responded_response;
+      f.responded_chain += s1_[p] ? 1 : 0;
+      f.responded_chain_chance += chain_chance_[p];
     }
     // Chain speeds in distance bins of bin_width * l0.
     if (s1_[p]) {

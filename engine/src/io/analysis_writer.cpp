@@ -280,6 +280,9 @@ std::vector<SummaryField> summary_fields(const AnalysisSummary& s) {
       {"eta_min", s.eta_min},
       {"eta_max", s.eta_max},
       {"scattered_final", static_cast<double>(s.scattered_final)},
+      {"response_delay", s.response_delay},
+      {"response_delay_bins", static_cast<double>(s.response_delay_bins)},
+      {"response_delay_chain_first", static_cast<double>(s.response_delay_chain_first)},
   };
   f.insert(f.end(), dynamic.begin(), dynamic.end());
   return f;

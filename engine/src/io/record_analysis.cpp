@@ -169,6 +169,10 @@ void analyse_propagation(const RecordReader& rec, const PreImpact& pre, RecordAn
   s.u_impact = a.impact.u_impact;
   s.u_threshold = an.u_threshold();
   s.tau_final = a.frames.back().tau;
+  const PropagationAnalyzer::ResponseDelay delay = an.response_delay();
+  s.response_delay = delay.delay;
+  s.response_delay_bins = delay.bins;
+  s.response_delay_chain_first = delay.bins_chain_first;
   s.D_final = a.frames.back().D;
   s.eta_min = s.eta_max = std::numeric_limits<double>::quiet_NaN();
   for (const FrameMetrics& m : a.frames) {

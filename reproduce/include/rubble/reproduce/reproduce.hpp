@@ -74,6 +74,10 @@ struct CaseResult {
   int impact_particle = -1;
   double impact_dir[2] = {0, 0};
   double impact_x = 0, impact_y = 0;  // pre-impact position (m)
+  // PropagationAnalyzer::response_delay() over the run (t0 units, NaN if
+  // no distance bin qualified) and its bins.
+  double response_delay = NAN;
+  int response_delay_bins = 0, response_delay_chain_first = 0;
 };
 
 struct CaseOptions {
@@ -131,6 +135,11 @@ struct RealizationClaims {
   // particles, and the share chance gives at the same distances, at the
   // paper's three frames.
   std::array<double, 3> chain_share{NAN, NAN, NAN}, chance_share{NAN, NAN, NAN};
+  // The same for the responders (every particle that has moved by then,
+  // at rest again or not): who the response reached first.
+  std::array<double, 3> responder_share{NAN, NAN, NAN}, responder_chance{NAN, NAN, NAN};
+  // u = 10: non-chain minus chain median response tau at the same distance.
+  double response_delay = NAN;
   std::array<double, 4> rise_slope{NAN, NAN, NAN, NAN};  // a (u = 1), b, c, d
   // Case c: the sector (1..8, ours: anticlockwise from the kick) with the
   // largest D early (tau 2.5e-4) and at the end of the run; 0 if none moves.
