@@ -149,19 +149,29 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
                                      static_cast<double>(f.responded_response)
                                : NAN;
     const std::string at = "u = 10, tau " + num("%.3g", f.tau) + ": ";
+    // Of the particles reached so far, the share still moving, by class
+    // (every mover has been reached).
+    const int chain_reached = f.responded_chain;
+    const int other_reached = f.responded_response - f.responded_chain;
+    const std::string still =
+        chain_reached > 0 && other_reached > 0
+            ? num("%.0f%%", 100.0 * f.moving_chain / chain_reached) + " of the " +
+                  std::to_string(chain_reached) + " chain particles reached so far still move, " +
+                  num("%.0f%%", 100.0 * (f.moving_response - f.moving_chain) / other_reached) +
+                  " of the " + std::to_string(other_reached) + " non-chain ones"
+            : std::string("no particle reached yet");
     row(at + "share of the particles reached so far on chains - chance",
         "> 0 (the front rides the chains)", num("%+.3f", reached), reached > 0,
         "the share of every particle the response has reached by this frame that is a chain "
         "particle, less the chance share at the same distances." +
             small);
     row(at + "share of the movers on chains - chance", "> 0", num("%+.3f", movers), movers > 0,
-        "measured: the chains carried the response first and their particles are at rest "
-        "again by this frame, while non-chain particles are still moving: of the particles "
-        "reached so far, the chain share is above chance (the row above; over five "
-        "realizations in the table below), and non-chain particles respond later than chain "
-        "particles at the same distance (the response delay row), the paper's delayed "
-        "response of the weak regions. A snapshot of who still moves then counts the late "
-        "responders." +
+        "measured: the chains carried the response first and come to rest first: " + still +
+            ". Of the particles reached so far the chain share is above chance (the row above; "
+            "over five realizations in the table below), and non-chain particles respond later "
+            "than chain particles at the same distance (the response delay row): the paper's "
+            "delayed response of the weak regions, which a snapshot of who still moves counts "
+            "against the chains." +
             small);
     row("u = 10: response delay, non-chain - chain at the same distance",
         "> 0 (weak regions respond with a delay)",
