@@ -180,19 +180,14 @@ TEST(Structure, RattlersInAndOutsideTheBoundary) {
 
 // ------------------------------------------------------------- propagation
 
-// Nine particles on the axes around the impacted particle 0 at the origin:
-// 1 (1,0), 2 (0,1), 3 (-1,0), 4 (0,-1), 5 (2,0), 6 (0,2), 7 (-2,0), 8 (0,-2).
-// Equal masses: COM at the origin, R_g^2 = (4*1 + 4*4)/9 = 20/9.
-struct Cross {
-  std::vector<double> x{0, 1, 0, -1, 0, 2, 0, -2, 0};
-  std::vector<double> y{0, 0, 1, 0, -1, 0, 2, 0, -2};
-  std::vector<double> m = std::vector<double>(9, 1.0);
-  std::vector<double> r = std::vector<double>(9, 0.5);
-  // |Tr| = 100, 90, 80, 70, 60, 5, 4, 3, 2: median 60, S1 = {0, 1, 2, 3}.
-  std::vector<double> trace{-100, -90, -80, -70, -60, -5, -4, -3, -2};
-  std::vector<std::int32_t> coord{1, 1, 1, 1, 1, 1, 1, 1, 0};
+// Particles around the impacted particle 0 and the propagation setup over
+// them (which points into the vectors): impact at t = 0.5 s, u_impact = 4,
+// dt = 0.01 s, in units l0 = 1 m, t0 = 2 s, v0 = 0.5 m/s.
+struct Impacted {
+  std::vector<double> x, y, m, r, trace;
+  std::vector<std::int32_t> coord;
   rubble::Units units;
-  Cross() {
+  Impacted() {
     units.l0 = 1;
     units.t0 = 2;
     units.v0 = 0.5;
@@ -213,6 +208,21 @@ struct Cross {
     s.impact_dir_y = 0;
     s.u_impact = 4;
     return s;
+  }
+};
+
+// Nine particles on the axes around the impacted particle 0 at the origin:
+// 1 (1,0), 2 (0,1), 3 (-1,0), 4 (0,-1), 5 (2,0), 6 (0,2), 7 (-2,0), 8 (0,-2).
+// Equal masses: COM at the origin, R_g^2 = (4*1 + 4*4)/9 = 20/9.
+struct Cross : Impacted {
+  Cross() {
+    x = {0, 1, 0, -1, 0, 2, 0, -2, 0};
+    y = {0, 0, 1, 0, -1, 0, 2, 0, -2};
+    m.assign(9, 1.0);
+    r.assign(9, 0.5);
+    // |Tr| = 100, 90, 80, 70, 60, 5, 4, 3, 2: median 60, S1 = {0, 1, 2, 3}.
+    trace = {-100, -90, -80, -70, -60, -5, -4, -3, -2};
+    coord = {1, 1, 1, 1, 1, 1, 1, 1, 0};
   }
 };
 
@@ -359,49 +369,38 @@ TEST(Propagation, DistanceSectorsWindowSpeedEta) {
 // three chain and three non-chain in each; one non-chain particle far out
 // (bin 10, alone). |Tr| ranks 0 and the six chain particles in S1 (7 of 14).
 TEST(Propagation, RespondersAndResponseDelayPerDistanceBin) {
-  std::vector<double> x{0}, y{0}, trace{-100};
+  Impacted p;
+  p.x = {0};
+  p.y = {0};
+  p.trace = {-100};
   for (double d : {1.5, 2.5}) {
     for (int k = 0; k < 6; ++k) {
       const double a = 2 * std::numbers::pi * (k + 0.5) / 6;
-      x.push_back(d * std::cos(a));
-      y.push_back(d * std::sin(a));
-      trace.push_back(k < 3 ? -50.0 - k : -5.0 - k);  // 1..3 and 7..9 chain
+      p.x.push_back(d * std::cos(a));
+      p.y.push_back(d * std::sin(a));
+      p.trace.push_back(k < 3 ? -50.0 - k : -5.0 - k);  // 1..3 and 7..9 chain
     }
   }
-  x.push_back(10.5);
-  y.push_back(0);
-  trace.push_back(-1);
-  const std::size_t n = x.size();
-  const std::vector<double> m(n, 1.0), r(n, 0.25);
-  const std::vector<std::int32_t> coord(n, 1);
-  rubble::PropagationSetup s;
-  s.x = x;
-  s.y = y;
-  s.mass = m;
-  s.radius = r;
-  s.pre_trace = trace;
-  s.pre_coordination = coord;
-  s.units.l0 = 1;
-  s.units.t0 = 2;
-  s.units.v0 = 0.5;
-  s.dt = 0.01;
-  s.impact_time = 0.5;
-  s.impact_particle = 0;
-  s.impact_dir_x = 1;
-  s.impact_dir_y = 0;
-  s.u_impact = 4;  // u_th = 0.04
+  p.x.push_back(10.5);
+  p.y.push_back(0);
+  p.trace.push_back(-1);
+  const std::size_t n = p.x.size();
+  p.m.assign(n, 1.0);
+  p.r.assign(n, 0.25);
+  p.coord.assign(n, 1);
+  const rubble::PropagationSetup s = p.setup();
   rubble::PropagationAnalyzer an(s, rubble::PropagationOptions{});
   const std::vector<double> zero(n, 0.0);
   auto frame = [&](std::int64_t step, const std::vector<int>& moving) {
     std::vector<double> u(n, 0.0);
     u[0] = 4;
-    for (int p : moving) u[static_cast<std::size_t>(p)] = 1.0;
+    for (int k : moving) u[static_cast<std::size_t>(k)] = 1.0;
     const std::vector<double> vy = speeds(u, s.units.v0);
     rubble::PropagationFrame f;
     f.step = step;
     f.time = 0.01 * static_cast<double>(step);
-    f.x = x;
-    f.y = y;
+    f.x = p.x;
+    f.y = p.y;
     f.vx = zero;
     f.vy = vy;
     return an.add_frame(f);
@@ -411,6 +410,8 @@ TEST(Propagation, RespondersAndResponseDelayPerDistanceBin) {
   EXPECT_EQ(A.responded_response, 4);
   EXPECT_EQ(A.responded_chain, 3);
   EXPECT_DOUBLE_EQ(A.responded_chain_chance, 2.0);  // 4 in a bin half chain
+  // Reach: the reached particles' distances (all 1.5) over the extent 10.5.
+  EXPECT_DOUBLE_EQ(A.reach, 1.5 / 10.5);
   // tau 0.5: those four at rest; bin 1's other non-chain particles and bin
   // 2's chain particles move. Responders keep the four at rest.
   const rubble::FrameMetrics B = frame(150, {5, 6, 7, 8, 9});
@@ -419,6 +420,8 @@ TEST(Propagation, RespondersAndResponseDelayPerDistanceBin) {
   EXPECT_EQ(B.responded_response, 9);
   EXPECT_EQ(B.responded_chain, 6);
   EXPECT_DOUBLE_EQ(B.responded_chain_chance, 4.5);
+  // Six at 1.5 and three at 2.5: the 95th percentile (position 7.6 of 0..8) is 2.5.
+  EXPECT_DOUBLE_EQ(B.reach, 2.5 / 10.5);
   // tau 0.75: two of bin 2's non-chain particles; its third never moves.
   frame(200, {10, 11});
   const std::vector<double>& tau = an.response_tau();

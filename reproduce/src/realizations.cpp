@@ -198,6 +198,7 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
         r.chain_share[k] = static_cast<double>(f.moving_chain) / f.moving_response;
         r.chance_share[k] = f.moving_chain_chance / f.moving_response;
       }
+      r.reach[k] = f.reach;
       if (f.responded_response > 0) {
         r.responder_share[k] = static_cast<double>(f.responded_chain) / f.responded_response;
         r.responder_chance[k] = f.responded_chain_chance / f.responded_response;
@@ -289,6 +290,12 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
     const std::string tau = num("%.3g", kShareTaus[t]);
     row("u = 10, tau " + tau + ": responders so far on chains - chance", "> 0", "%.3f",
         [t](const RealizationClaims& r) { return r.responder_share[t] - r.responder_chance[t]; });
+  }
+  for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
+    row("u = 10, tau " + num("%.3g", kShareTaus[t]) +
+            ": reach (95th percentile distance reached / extent from the impact point)",
+        t == 2 ? "about 1/3 of the cluster" : "-", "%.3f",
+        [t](const RealizationClaims& r) { return r.reach[t]; });
   }
   row("u = 10: response delay, non-chain - chain median at the same distance (t0)",
       "> 0 (non-chain particles respond with a delay)", "%.2e",

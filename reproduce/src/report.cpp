@@ -160,6 +160,15 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
                   num("%.0f%%", 100.0 * (f.moving_response - f.moving_chain) / other_reached) +
                   " of the " + std::to_string(other_reached) + " non-chain ones"
             : std::string("no particle reached yet");
+    // "by which time the propagation front has reached about 1/3 of the
+    // cluster" (Sec. 3.2, this frame): a check of the front's speed. The
+    // paper's "about" reads off its figure; +-25% is taken as agreement.
+    row(at + "reach of the response (95th percentile distance of the particles reached, over "
+             "the aggregate's extent from the impact point)",
+        "about 1/3 of the cluster", num("%.2f", f.reach), f.reach > 0.25 && f.reach < 0.42,
+        "the front's speed sets how far the response has reached by this frame: it depends on "
+        "the contact stiffness and the packing." +
+            small);
     row(at + "share of the particles reached so far on chains - chance",
         "> 0 (the front rides the chains)", num("%+.3f", reached), reached > 0,
         "the share of every particle the response has reached by this frame that is a chain "

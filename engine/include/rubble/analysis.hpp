@@ -362,6 +362,11 @@ struct FrameMetrics {
   int responded_response = 0;
   int responded_chain = 0;
   double responded_chain_chance = 0;
+  // How far the response has reached: the 95th percentile of the pre-impact
+  // distances from the impact point of the particles reached so far, over
+  // the largest pre-impact distance of any particle (the aggregate's extent
+  // seen from the impact point); 0 while none is reached.
+  double reach = 0;
   std::array<double, 8> D_sector{};  // D per sector (see PropagationAnalyzer)
   std::array<int, 8> moving_sector{};
   double u_w = 0;  // (D(tau) - D(tau - T)) / T, NaN before tau0 + T
@@ -443,6 +448,9 @@ class PropagationAnalyzer {
   std::vector<std::uint8_t> s1_;
   std::vector<double> chain_chance_;  // per particle: S1 share of its distance bin
   std::vector<std::size_t> bin_;      // per particle: its pre-impact distance bin
+  std::vector<double> pre_distance_;  // per particle: pre-impact distance from the impact point
+  double extent_ = 0;                 // the largest of them
+  std::vector<double> reached_;       // scratch: distances of the particles reached so far
   std::vector<double> response_tau_;  // per particle: see response_tau()
   int impact_particle_ = 0;
   std::vector<double> radius_;

@@ -367,8 +367,11 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
     std::vector<std::size_t>& bin = bin_;
     bin.assign(n_, 0);
     std::vector<double> in_bin, chain_in_bin;
+    pre_distance_.assign(n_, 0.0);
     for (std::size_t p = 0; p < n_; ++p) {
       const double d = std::hypot(setup.x[p] - impact_x_, setup.y[p] - impact_y_);
+      pre_distance_[p] = d;
+      extent_ = std::max(extent_, d);
       bin[p] = static_cast<std::size_t>(d / l_bin);
       if (bin[p] >= in_bin.size()) {
         in_bin.resize(bin[p] + 1, 0.0);
@@ -463,6 +466,7 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
   }
 
   FrameMetrics f;
+  reached_.clear();
   f.step = frame.step;
   f.tau = (frame.time - impact_time_) / units_.t0;
 
@@ -491,6 +495,7 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
       ++f.responded_response;
       f.responded_chain += s1_[p] ? 1 : 0;
       f.responded_chain_chance += chain_chance_[p];
+      reached_.push_back(pre_distance_[p]);
     }
     // Chain speeds in distance bins of bin_width * l0.
     if (s1_[p]) {
@@ -507,6 +512,7 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
     }
   }
   f.D = f.moving > 0 ? sum / (rg_ * f.moving) : 0;
+  if (!reached_.empty() && extent_ > 0) f.reach = quantile(reached_, 0.95, scratch_) / extent_;
   for (int s = 0; s < 8; ++s) {
     f.D_sector[s] = f.moving_sector[s] > 0 ? sector_sum[s] / (rg_ * f.moving_sector[s]) : 0;
   }

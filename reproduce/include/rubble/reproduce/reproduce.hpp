@@ -140,6 +140,8 @@ struct RealizationClaims {
   std::array<double, 3> responder_share{NAN, NAN, NAN}, responder_chance{NAN, NAN, NAN};
   // u = 10: non-chain minus chain median response tau at the same distance.
   double response_delay = NAN;
+  // u = 10: FrameMetrics::reach at the three frames.
+  std::array<double, 3> reach{NAN, NAN, NAN};
   std::array<double, 4> rise_slope{NAN, NAN, NAN, NAN};  // a (u = 1), b, c, d
   // Case c: the sector (1..8, ours: anticlockwise from the kick) with the
   // largest D early (tau 2.5e-4) and at the end of the run; 0 if none moves.
