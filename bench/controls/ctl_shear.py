@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """Control for eta's shear measure: S2 = top 30% of max(|s12|, |s21|) in the
 lab x-y frame (the analysis), the same in axes turned by 22.5 and 45 degrees,
-and the frame-free maximum shear sqrt(((s11 - s22)/2)^2 + ((s12 + s21)/2)^2).
-S1 = top 50% of pre-impact |Tr| (frame 0). Run with PYTHONPATH=build/python."""
+the frame-free maximum shear sqrt(((s11 - s22)/2)^2 + ((s12 + s21)/2)^2),
+|s12| alone, |s21| alone, the symmetric part |s12 + s21| / 2, and the
+change since the impact max(|s12 - s12_0|, |s21 - s21_0|). S1 = top 50% of
+pre-impact |Tr| (frame 0). Run with PYTHONPATH=build/python."""
 import json, sys
 import numpy as np
 import rubble
@@ -22,9 +24,13 @@ def top(v, frac):
     return out
 
 
-def measures(s):
+def measures(s, s0):
     sxx, sxy, syx, syy = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
     out = {"lab": np.maximum(np.abs(sxy), np.abs(syx))}
+    out["s12"] = np.abs(sxy)
+    out["s21"] = np.abs(syx)
+    out["symmetric"] = np.abs(sxy + syx) / 2
+    out["change"] = np.maximum(np.abs(sxy - s0[:, 1]), np.abs(syx - s0[:, 2]))
     for deg in (22.5, 45.0):
         c, n = np.cos(np.radians(deg)), np.sin(np.radians(deg))
         # s' = R s R^T with R the rotation of the axes by deg
@@ -46,11 +52,11 @@ def main(path):
     t0 = times[0]
     for k in range(1, len(r)):
         s = np.asarray(r.frame(k)["stress"]).reshape(-1, 4)
-        for name, v in measures(s).items():
+        for name, v in measures(s, s0).items():
             s2 = top(v, 0.3)
             n2 = int(s2.sum())
             if name == "lab" and n2_0 is None:
-                n2_0 = int(top(measures(s0)["lab"], 0.3).sum())
+                n2_0 = int(top(measures(s0, s0)["lab"], 0.3).sum())
             eta = (s2 & s1).sum() / n2 if n2 else np.nan
             res.setdefault(name, []).append((k, eta, n2))
     out = {}

@@ -125,14 +125,17 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
   if (u1000) {
     const double e = eta_minimum(u1000);
     row("eta minimum, u_impact = 1000", "> 72%", num("%.0f%%", 100 * e), e > 0.72,
-        std::string("measured: on two of the five realizations the minimum falls in the last "
-                    "frames, where ~82% of the particles have lost every contact and S2 holds "
-                    "4-5 particles (eta 0.25, 0.40); over the frames where S2 keeps >= 10% of "
-                    "its pre-impact count the minimum is 0.65-0.67 on all five (realizations "
-                    "table), at tau 1.1e-3-1.7e-3. That remaining gap is not the step (half dt: "
-                    "eta within 0.008 up to tau 2e-3, minimum 0.658 against 0.660), not the "
-                    "frame of the shear (<= 0.006) and not the packing (the loose Z 2.76 "
-                    "packing: 0.663); its cause is not identified.") +
+        std::string(
+            "measured: on two of the five realizations the minimum falls in the last "
+            "frames, where ~82% of the particles have lost every contact and S2 holds "
+            "4-5 particles (eta 0.25, 0.40); over the frames where S2 keeps >= 10% of "
+            "its pre-impact count the minimum is 0.65-0.67 on all five (realizations "
+            "table), at tau 1.1e-3-1.7e-3. That remaining gap is not the step (half dt: "
+            "eta within 0.008 up to tau 2e-3, minimum 0.658 against 0.660), not the "
+            "frame or the component of the shear (turned axes, frame-free, \\|s12\\| "
+            "or \\|s21\\| alone: within 0.02), not the packing (the loose Z 2.76 "
+            "packing: 0.663) and not the front's speed (the reach row of the table); its cause "
+            "is not identified.") +
             small);
   }
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
