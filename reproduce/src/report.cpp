@@ -219,7 +219,10 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
           "c. Our order is a ~ b > c ~ d, the same at tau 3e-3 and on the plateau. One "
           "particle II moves one direction's rise slope by as much as the directions differ "
           "(sd 22 between the particles II of one aggregate), so one particle per realization "
-          "does not rank them." +
+          "does not rank them. Not the cause of a's speed: its kick's alignment with the "
+          "chains around particle I (correlation 0.13 and -0.04 within 15 and 30 m), or the "
+          "kick pointing into the aggregate (b along the chain inward minus outward: +4.5 [-8.9, "
+          "18.0]); the cause is not identified." +
               small);
       row("propagation efficiency, plateau (mean D, tau 3e-3..4e-3)", "b > c > a > d", p,
           p == "b > c > a > d",
