@@ -1,6 +1,7 @@
 // overrides.cpp — scenario keys set from outside the file (rubble/overrides.hpp):
 // parsing "table.key=value", the canonical text of values, and applying
-// overrides to the TOML tables before the scenario is validated.
+// overrides to the TOML tables before the scenario is validated; and the
+// parse of a TOML file itself, with its error message.
 #include "scenario/overrides.hpp"
 
 #include <charconv>
@@ -201,6 +202,15 @@ std::string canonical_text(const toml::node& n) {
     }
     default:
       throw Error("dates and times are not scenario values");
+  }
+}
+
+toml::table parse_toml(const std::string& text, const std::string& path) {
+  try {
+    return toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw Error(path + ":" + std::to_string(e.source().begin.line) +
+                ": malformed TOML: " + std::string(e.description()));
   }
 }
 

@@ -1,5 +1,6 @@
-// overrides.hpp — applying rubble/overrides.hpp overrides to a parsed TOML
-// document (internal: the public header keeps toml++ out of the API).
+// overrides.hpp — the scenario room's TOML helpers: parsing with errors that
+// name the file and line, and applying rubble/overrides.hpp overrides to a
+// parsed document (internal: the public header keeps toml++ out of the API).
 #pragma once
 
 #include <toml++/toml.h>
@@ -8,6 +9,10 @@
 #include <vector>
 
 namespace rubble::detail {
+
+// Parses TOML text read from `path`; a syntax error throws rubble::Error
+// "PATH:LINE: malformed TOML: WHY" (scenarios and sweeps alike).
+toml::table parse_toml(const std::string& text, const std::string& path);
 
 // Sets every override in `root` (creating tables on the way), in order; a
 // later override of the same key wins. Throws rubble::Error naming the

@@ -275,13 +275,7 @@ Scenario parse_tables(const std::string& text, const std::string& path,
   sc.path = path;
   sc.text = text;
   sc.overrides = overrides;
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw Error(path + ":" + std::to_string(e.source().begin.line) +
-                ": malformed TOML: " + std::string(e.description()));
-  }
+  toml::table root = detail::parse_toml(text, path);
   // --set table.key=value: on the tables, so that the checks below see an
   // overridden key exactly as if the file said it (rubble/overrides.hpp).
   detail::apply_overrides(root, overrides);

@@ -219,13 +219,7 @@ Sweep parse_sweep(const std::string& text, const std::string& path, bool validat
   Sweep sw;
   sw.path = path;
   sw.text = text;
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw Error(path + ":" + std::to_string(e.source().begin.line) +
-                ": malformed TOML: " + std::string(e.description()));
-  }
+  toml::table root = detail::parse_toml(text, path);
   for (const auto& [k, v] : root) {
     const std::string s(k.str());
     if (s != "sweep" && s != "set" && s != "axis") {
