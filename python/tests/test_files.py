@@ -113,6 +113,20 @@ def test_analyze_matches_the_command(recorded, tmp_path):
                 np.testing.assert_array_equal(py[group][name], ds[()], err_msg=name)
     assert py["propagation"]["D"].shape == (len(rubble.Record(record)),)
     assert py["propagation"]["D_sector"].shape[1] == 8
+    # Who the response reached: each frame's count of responded particles is
+    # the number whose first response is at or before that frame's tau, a
+    # responder stays one, and the movers other than the impacted particle
+    # are among them.
+    prop = py["propagation"]
+    first = prop["response_tau"]
+    assert first.shape == (py["particles"],)
+    assert np.isnan(first[py["impact_particle"]])
+    for k, tau in enumerate(prop["tau"]):
+        assert prop["responded"][k] == np.count_nonzero(first <= tau), k
+    assert prop["responded"][-1] > 0  # the strike reached someone: the checks above bite
+    assert np.all(np.diff(prop["responded"]) >= 0)
+    assert np.all(prop["moving_chain"] <= prop["responded_chain"])
+    assert np.all((prop["reach"] >= 0) & (prop["reach"] <= 1))
 
 
 def test_analyze_keeps_files_when_asked(recorded, tmp_path):

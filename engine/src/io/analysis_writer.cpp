@@ -166,7 +166,8 @@ void write_structure_h5(const RecordAnalysis& a, H5Out& h5) {
 void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
   Csv prop(out / "propagation.csv",
            "frame,step,tau,D,D_s1,D_s2,D_s3,D_s4,D_s5,D_s6,D_s7,D_s8,moving,u_w,eta,sliding,"
-           "rolling,failures_chain_pair,zero_coordination,scattered,eta_count");
+           "rolling,failures_chain_pair,zero_coordination,scattered,eta_count,moving_chain,"
+           "moving_chain_chance,responded,responded_chain,responded_chain_chance,reach");
   Csv fail(out / "failures.csv", "frame,step,tau,i,j,x_m,y_m,sliding,rolling,chain_pair");
   Csv scat(out / "scattered.csv", "frame,step,tau,particle,x_m,y_m");
   Csv speed(out / "chain_speeds.csv",
@@ -178,9 +179,12 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
     const auto step = static_cast<long long>(m.step);
     std::fprintf(prop.file(), "%d,%lld,%.10g,%.10g", frame, step, m.tau, m.D);
     for (double d : m.D_sector) std::fprintf(prop.file(), ",%.10g", d);
-    std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu,%d\n", m.moving, m.u_w, m.eta,
+    std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu,%d", m.moving, m.u_w, m.eta,
                  m.sliding, m.rolling, m.failures_chain_pair, m.zero_coordination,
                  m.scattered.size(), m.eta_count);
+    std::fprintf(prop.file(), ",%d,%.10g,%d,%d,%.10g,%.10g\n", m.moving_chain,
+                 m.moving_chain_chance, m.responded_response, m.responded_chain,
+                 m.responded_chain_chance, m.reach);
     for (const FailureEvent& e : m.failures) {
       std::fprintf(fail.file(), "%d,%lld,%.10g,%d,%d,%.10g,%.10g,%d,%d,%d\n", frame, step, m.tau,
                    e.i, e.j, e.x, e.y, (e.flags & kSliding) ? 1 : 0, (e.flags & kRolling) ? 1 : 0,
@@ -205,8 +209,9 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
 }
 
 void write_propagation_h5(const RecordAnalysis& a, H5Out& h5) {
-  std::vector<double> tau, D, Dsec, uw, eta;
-  std::vector<std::int32_t> step, sliding, rolling, scattered;
+  std::vector<double> tau, D, Dsec, uw, eta, chain_chance, responded_chance, reach;
+  std::vector<std::int32_t> step, sliding, rolling, scattered, moving_chain, responded,
+      responded_chain;
   for (const FrameMetrics& m : a.frames) {
     step.push_back(static_cast<std::int32_t>(m.step));
     tau.push_back(m.tau);
@@ -217,6 +222,12 @@ void write_propagation_h5(const RecordAnalysis& a, H5Out& h5) {
     sliding.push_back(m.sliding);
     rolling.push_back(m.rolling);
     scattered.push_back(static_cast<std::int32_t>(m.scattered.size()));
+    moving_chain.push_back(m.moving_chain);
+    chain_chance.push_back(m.moving_chain_chance);
+    responded.push_back(m.responded_response);
+    responded_chain.push_back(m.responded_chain);
+    responded_chance.push_back(m.responded_chain_chance);
+    reach.push_back(m.reach);
   }
   const hid_t gp = h5.group("/analysis/propagation");
   h5.ints(gp, "step", step);
@@ -228,6 +239,13 @@ void write_propagation_h5(const RecordAnalysis& a, H5Out& h5) {
   h5.ints(gp, "sliding", sliding);
   h5.ints(gp, "rolling", rolling);
   h5.ints(gp, "scattered", scattered);
+  h5.ints(gp, "moving_chain", moving_chain);
+  h5.doubles(gp, "moving_chain_chance", chain_chance);
+  h5.ints(gp, "responded", responded);
+  h5.ints(gp, "responded_chain", responded_chain);
+  h5.doubles(gp, "responded_chain_chance", responded_chance);
+  h5.doubles(gp, "reach", reach);
+  h5.doubles(gp, "response_tau", a.response_tau);
   h5.attr(gp, "impact_particle", a.impact.particle);
   h5.attr(gp, "u_impact", a.impact.u_impact);
   h5.attr(gp, "u_threshold", a.summary.u_threshold);
