@@ -134,8 +134,9 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
             "eta within 0.008 up to tau 2e-3, minimum 0.658 against 0.660), not the "
             "frame or the component of the shear (turned axes, frame-free, \\|s12\\| "
             "or \\|s21\\| alone: within 0.02), not the packing (the loose Z 2.76 "
-            "packing: 0.663) and not the front's speed (the reach row of the table); its cause "
-            "is not identified.") +
+            "packing: 0.663), not the front's speed (the reach row of the table) and not "
+            "the contact parameters (restitution 0.2-0.7, friction 0.5-2, beta 0.4-1.6, E x10: "
+            "0.59-0.67); its cause is not identified.") +
             small);
   }
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
