@@ -220,10 +220,13 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
           "c. Our order is a ~ b > c ~ d, the same at tau 3e-3 and on the plateau. One "
           "particle II moves one direction's rise slope by as much as the directions differ "
           "(sd 22 between the particles II of one aggregate), so one particle per realization "
-          "does not rank them. Not the cause of a's speed: its kick's alignment with the "
-          "chains around particle I (correlation 0.13 and -0.04 within 15 and 30 m), or the "
-          "kick pointing into the aggregate (b along the chain inward minus outward: +4.5 [-8.9, "
-          "18.0]); the cause is not identified." +
+          "does not rank them. What sets a's place is the geometry of D: its ceiling (every "
+          "particle moving) is the mean distance from the impact point to the aggregate, 1.57 "
+          "R_g from the surface particles I against 0.98 from the particles II; with D taken "
+          "over that ceiling, a falls below c and d (c - a = +56 [43, 69], a - d = -56 [-69, "
+          "-43]), while b > c and c ~ d do not change (bench/controls/ctl_geometry.py). So a's "
+          "rank against the interior cases is a matter of normalisation, and c > d, the "
+          "paper's order from one particle II, holds for 8 of our 20." +
               small);
       row("propagation efficiency, plateau (mean D, tau 3e-3..4e-3)", "b > c > a > d", p,
           p == "b > c > a > d",
