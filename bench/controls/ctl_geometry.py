@@ -10,17 +10,9 @@ divided by D_all (mean [95% interval] over the 20 samples)."""
 import csv, json, math, os
 import numpy as np
 
-ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-CTL = os.path.join(ROOT, "out", "ctl")
+from order_common import CTL, D_at
+
 T975_19 = 2.093  # t(0.975, 19): 20 samples
-
-
-def D_at(rows, tau):
-    for k in range(1, len(rows)):
-        if rows[k][0] >= tau:
-            w = (tau - rows[k - 1][0]) / (rows[k][0] - rows[k - 1][0])
-            return rows[k - 1][1] + w * (rows[k][1] - rows[k - 1][1])
-    return rows[-1][1]
 
 
 def sample(key, target):

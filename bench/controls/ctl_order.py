@@ -5,14 +5,10 @@ rise slope D(2e-3)/2e-3 and plateau mean D over tau 3e-3..4e-3 (as reproduce).
 Resumable: results appended to out/ctl/order.jsonl."""
 import csv, json, os, subprocess, sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-EXE = os.path.join(ROOT, "build/rubble")
+from order_common import AGGS, D_at, EXE, POINTS, ROOT
+
 OUT = os.path.join(ROOT, "out/ctl/order")
 RES = os.path.join(ROOT, "out/ctl/order.jsonl")
-AGGS = {"r1": ROOT + "/scenarios/aggregates/bidisperse_3000.h5"}
-for k, s in enumerate([3001, 3002, 3003, 3004], start=2):
-    AGGS["r%d" % k] = ROOT + "/out/reproduce/realizations/bidisperse_3000_seed%d.h5" % s
-POINTS = {"p0": "[40.0,-40.0]", "p1": "[-40.0,40.0]", "p2": "[40.0,40.0]", "p3": "[-40.0,-40.0]"}
 POLARS = {"p0": 90, "p1": 0, "p2": 180, "p3": 270}
 CASES = {"a": "bidisp_u1", "b": "interior_b", "c": "interior_c", "d": "interior_d"}
 
@@ -21,16 +17,6 @@ def done_keys():
     if not os.path.exists(RES):
         return set()
     return {json.loads(l)["key"] for l in open(RES) if l.strip()}
-
-
-def D_at(rows, tau):
-    if tau <= rows[0][0]:
-        return rows[0][1]
-    for k in range(1, len(rows)):
-        if rows[k][0] >= tau:
-            w = (tau - rows[k - 1][0]) / (rows[k][0] - rows[k - 1][0])
-            return rows[k - 1][1] + w * (rows[k][1] - rows[k - 1][1])
-    return rows[-1][1]
 
 
 def main():

@@ -10,23 +10,11 @@ import csv, json, os, subprocess, sys
 import h5py
 import numpy as np
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-EXE = os.path.join(ROOT, "build", "rubble")
-OUT = os.path.join(ROOT, "out", "ctl", "sense")
-RES = os.path.join(ROOT, "out", "ctl", "sense.jsonl")
-AGGS = {"r1": ROOT + "/scenarios/aggregates/bidisperse_3000.h5"}
-for k, s in enumerate([3001, 3002, 3003, 3004], start=2):
-    AGGS["r%d" % k] = ROOT + "/out/reproduce/realizations/bidisperse_3000_seed%d.h5" % s
-POINTS = {"p0": "[40.0,-40.0]", "p1": "[-40.0,40.0]", "p2": "[40.0,40.0]", "p3": "[-40.0,-40.0]"}
+from order_common import AGGS, CTL, D_at, EXE, POINTS, ROOT
+
+OUT = os.path.join(CTL, "sense")
+RES = os.path.join(CTL, "sense.jsonl")
 ANGLES = {"b": 0, "b_reversed": 180}
-
-
-def D_at(rows, tau):
-    for k in range(1, len(rows)):
-        if rows[k][0] >= tau:
-            w = (tau - rows[k - 1][0]) / (rows[k][0] - rows[k - 1][0])
-            return rows[k - 1][1] + w * (rows[k][1] - rows[k - 1][1])
-    return rows[-1][1]
 
 
 def radial(record):
