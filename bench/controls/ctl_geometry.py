@@ -6,7 +6,8 @@ to the whole aggregate, D_all: larger for a surface particle I than for an
 interior particle II. Reads the order control (out/ctl/order.jsonl and each
 run's analysis/, from ctl_order.py) and prints D_all per case and the
 pairwise differences of the rise slope D(2e-3)/2e-3, raw and with D
-divided by D_all (mean [95% interval] over the 20 samples)."""
+divided by D_all (mean [95% interval] over the 20 samples), and the same for
+the plateau, the mean D over tau 3e-3..4e-3."""
 import csv, json, math, os
 import numpy as np
 
@@ -27,13 +28,21 @@ def sample(key, target):
     prop = [(float(q["tau"]), float(q["D"])) for q in
             csv.DictReader(open(os.path.join(d, "propagation.csv")))]
     slope = D_at(prop, 2e-3) / 2e-3
-    return slope, slope / d_all, d_all
+    plateau = np.mean([D for t, D in prop if 3e-3 <= t <= 4e-3])
+    return slope, slope / d_all, d_all, plateau, plateau / d_all
 
 
 def interval(v):
     v = np.array(v)
     h = T975_19 * v.std(ddof=1) / math.sqrt(len(v))
     return "%+.1f [%+.1f, %+.1f], %d of %d > 0" % (v.mean(), v.mean() - h, v.mean() + h,
+                                                  (v > 0).sum(), len(v))
+
+
+def interval3(v):
+    v = np.array(v)
+    h = T975_19 * v.std(ddof=1) / math.sqrt(len(v))
+    return "%+.3f [%+.3f, %+.3f], %d of %d > 0" % (v.mean(), v.mean() - h, v.mean() + h,
                                                   (v > 0).sum(), len(v))
 
 
@@ -47,6 +56,11 @@ def main():
         raw = [val[p + "/" + hi][0] - val[p + "/" + lo][0] for p in places]
         norm = [val[p + "/" + hi][1] - val[p + "/" + lo][1] for p in places]
         print("%s - %s: raw %s; D / D_all %s" % (hi, lo, interval(raw), interval(norm)))
+    print("plateau, mean D over tau 3e-3..4e-3:")
+    for hi, lo in (("b", "c"), ("c", "a"), ("a", "d"), ("c", "d"), ("b", "a")):
+        raw = [val[p + "/" + hi][3] - val[p + "/" + lo][3] for p in places]
+        norm = [val[p + "/" + hi][4] - val[p + "/" + lo][4] for p in places]
+        print("%s - %s: raw %s; D / D_all %s" % (hi, lo, interval3(raw), interval3(norm)))
 
 
 if __name__ == "__main__":

@@ -232,7 +232,8 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
           p == "b > c > a > d",
           "as for the rise slope (20 samples, plateau: b - c = +0.034 [0.004, 0.065], c - a "
           "= -0.061 [-0.103, -0.018], a - d = +0.059 [0.017, 0.101], c - d = -0.002 [-0.018, "
-          "0.014]): a ~ b > c ~ d." +
+          "0.014]): a ~ b > c ~ d. Over D's ceiling (see the rise slope) c - a = +0.105 "
+          "[0.070, 0.139] and a - d = -0.106 [-0.141, -0.072]: the same geometry." +
               small);
     }
   }
