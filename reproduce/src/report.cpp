@@ -119,7 +119,10 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
         "their static shear at u = 1, so eta measures how far the static shear follows the "
         "chains, less in the denser packing with its narrower stress distribution. The frame "
         "of the shear is not the cause (axes turned by 22.5 or 45 degrees, or the frame-free "
-        "maximum shear: within 0.013). Chance level is 50%." +
+        "maximum shear: within 0.013). Part of it is which particles S1 ranks: over all N "
+        "(particles without contacts at the bottom) instead of the network, the five give "
+        "0.910-0.939, mean 0.922 (bench/controls/ctl_s1_population.py); the paper does not say. "
+        "Chance level is 50%." +
             small);
   }
   if (u1000) {
@@ -136,7 +139,11 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
             "or \\|s21\\| alone: within 0.02), not the packing (the loose Z 2.76 "
             "packing: 0.663), not the front's speed (the reach row of the table) and not "
             "the contact parameters (restitution 0.2-0.7, friction 0.5-2, beta 0.4-1.6, E x10: "
-            "0.59-0.67); its cause is not identified.") +
+            "0.59-0.67), nor the shear's sampling in time (averaged over 3-17 frames: within "
+            "0.004). Part of it is which particles S1 ranks: over all N (particles without "
+            "contacts at the bottom) instead of the network, the five give 0.673-0.695, mean "
+            "0.686 (bench/controls/ctl_s1_population.py; the paper does not say); the rest is "
+            "not identified.") +
             small);
   }
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
