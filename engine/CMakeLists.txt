@@ -77,6 +77,7 @@ add_library(rubble_analysis STATIC
   src/analysis/quadrons.cpp
   src/analysis/stress.cpp
   src/analysis/metrics.cpp
+  src/analysis/propagation.cpp
   src/analysis/pre_impact.cpp
   src/analysis/world_analysis.cpp
   src/analysis/accuracy.cpp)

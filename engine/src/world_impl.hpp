@@ -163,7 +163,9 @@ struct World::Impl : ParticleArrays {
   bool prepare_slice_in_team(int team);
   GravityInput gravity_input() const;
   GravitySlice current_slice() const;  // the slice of gravity_phase > 0
-  void evaluate_slice_in_team();       // every thread of the team
+  // The interleaved slots of one cycle (see current_slice()).
+  int slice_slots() const { return 2 * def.effects.gravity_every - 1; }
+  void evaluate_slice_in_team();  // every thread of the team
   void update_broadphase(const std::optional<Drift>& drift);
   // The contact stage in one chunk, on the calling thread (contact_stage.cpp).
   void contacts_in_one_chunk(double dt_history, bool bodies_packed);

@@ -229,7 +229,7 @@ GravitySlice World::Impl::current_slice() const {
   // bench step --ab-sliced`) roughly fills the build step's missing slot.
   return {.begin = 2 * gravity_phase - 1,
           .end = 2 * gravity_phase + 1,
-          .count = 2 * def.effects.gravity_every - 1,
+          .count = slice_slots(),
           .build = false};
 }
 
@@ -281,7 +281,7 @@ void World::Impl::refresh_gravity(GravitySideWork side) {
     tree_rebuild = false;
     gravity_tree.accelerations(
         in, e.tree_theta, ax, ay, def.threads, side,
-        {.begin = 0, .end = 1, .count = all ? 1 : 2 * e.gravity_every - 1, .build = true});
+        {.begin = 0, .end = 1, .count = all ? 1 : slice_slots(), .build = true});
   }
   ++counters.gravity_evaluations;
 }

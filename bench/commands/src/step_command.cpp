@@ -44,9 +44,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -54,6 +52,7 @@
 #include <sys/resource.h>
 
 #include "gravity/test_aggregate.hpp"
+#include "io/text_file.hpp"
 #include "lammps_inputs.hpp"
 #include "measure.hpp"
 #include "rubble/bench/commands.hpp"
@@ -231,21 +230,15 @@ double at_quantile(const std::vector<double>& sorted, double q) {
 // One CSV line per single step, in the order run: which step of the
 // gravity cycle it was and its wall and thread-CPU milliseconds, so a tail
 // can be told apart (a regular stage every k steps against one-off
-// preemption). Written beside as .partial and renamed, one file per
-// configuration when several are run.
+// preemption); one file per configuration when several are run.
 void write_latency_trace(const std::string& path, int n, int threads, const std::vector<int>& phase,
                          const std::vector<double>& wall, const std::vector<double>& cpu) {
-  const std::string name = path + "." + std::to_string(n) + "x" + std::to_string(threads) + ".csv";
-  const std::string partial = name + ".partial";
-  {
-    std::ofstream out(partial);
-    out << "step,phase,wall_ms,cpu_ms\n";
-    for (std::size_t k = 0; k < wall.size(); ++k) {
-      out << k << ',' << phase[k] << ',' << wall[k] << ',' << cpu[k] << '\n';
-    }
-    if (!out) throw std::runtime_error("cannot write the latency trace " + partial);
+  io::TextFile out(path + "." + std::to_string(n) + "x" + std::to_string(threads) + ".csv");
+  std::fprintf(out.file(), "step,phase,wall_ms,cpu_ms\n");
+  for (std::size_t k = 0; k < wall.size(); ++k) {
+    std::fprintf(out.file(), "%zu,%d,%.6g,%.6g\n", k, phase[k], wall[k], cpu[k]);
   }
-  std::filesystem::rename(partial, name);
+  out.close();
 }
 
 Row run_one(const Options& o, int n, int threads, bool export_lammps) {

@@ -447,9 +447,14 @@ class PropagationAnalyzer {
   std::int64_t window_steps_ = 1;  // T in steps
   std::vector<std::uint8_t> s1_;
   std::vector<double> chain_chance_;  // per particle: S1 share of its distance bin
-  std::vector<std::size_t> bin_;      // per particle: its pre-impact distance bin
   std::vector<double> pre_distance_;  // per particle: pre-impact distance from the impact point
   double extent_ = 0;                 // the largest of them
+  // The distance bin (bin_width l0 wide) of particle p's pre-impact distance.
+  std::size_t distance_bin(std::size_t p) const { return bin_of(pre_distance_[p]); }
+  std::size_t distance_bin_count() const { return bin_of(extent_) + 1; }
+  std::size_t bin_of(double d) const {
+    return static_cast<std::size_t>(d / (options_.bin_width * units_.l0));
+  }
   std::vector<double> reached_;       // scratch: distances of the particles reached so far
   std::vector<double> response_tau_;  // per particle: see response_tau()
   int impact_particle_ = 0;

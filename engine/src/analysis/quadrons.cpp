@@ -10,19 +10,16 @@
 #include <string>
 #include <vector>
 
+#include "analysis/analysis_util.hpp"
 #include "rubble/analysis.hpp"
 #include "rubble/error.hpp"
 
 namespace rubble {
 
+using analysis_detail::cross;
+using analysis_detail::kNaN;
+
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// 2D cross product a x b.
-inline double cross(double ax, double ay, double bx, double by) {
-  return ax * by - ay * bx;
-}
 
 // 0 for directions with angle in [0, pi), 1 for [pi, 2 pi): the first key of
 // the anticlockwise order, so that sorting needs no trigonometry (libm trig
