@@ -226,6 +226,21 @@ struct Cross : Impacted {
   }
 };
 
+// A frame at step `step` (time 0.01 step s, the setups' dt) with the
+// particles at their pre-impact positions; it points into `p` and the
+// velocity vectors.
+rubble::PropagationFrame frame_at(const Impacted& p, std::int64_t step,
+                                  const std::vector<double>& vx, const std::vector<double>& vy) {
+  rubble::PropagationFrame f;
+  f.step = step;
+  f.time = 0.01 * static_cast<double>(step);
+  f.x = p.x;
+  f.y = p.y;
+  f.vx = vx;
+  f.vy = vy;
+  return f;
+}
+
 // Velocities (m/s) for nondimensional speeds u along +y.
 std::vector<double> speeds(const std::vector<double>& u, double v0) {
   std::vector<double> v;
@@ -270,13 +285,7 @@ TEST(Propagation, DistanceSectorsWindowSpeedEta) {
     ct.overlap = 1.0 - d;  // only (0,1) and (2,...) geometry matters below
     ct.flags = flags[k];
   }
-  rubble::PropagationFrame fa;
-  fa.step = 100;
-  fa.time = 1.0;
-  fa.x = c.x;
-  fa.y = c.y;
-  fa.vx = zero;
-  fa.vy = vA;
+  rubble::PropagationFrame fa = frame_at(c, 100, zero, vA);
   fa.contacts = contacts;
   fa.has_contacts = true;
   fa.stress = stress;
@@ -347,13 +356,7 @@ TEST(Propagation, DistanceSectorsWindowSpeedEta) {
 
   // Frame C (step 180): one window back is step 130, 60% of the way from A to B.
   const std::vector<double> vC = speeds({4, 1, 0.5, 0.05, 0.01, 0.2, 0.01, 0.3, 0.01}, 0.5);
-  rubble::PropagationFrame fc;
-  fc.step = 180;
-  fc.time = 1.8;
-  fc.x = c.x;
-  fc.y = c.y;
-  fc.vx = vC;
-  fc.vy = zero;
+  const rubble::PropagationFrame fc = frame_at(c, 180, vC, zero);
   const rubble::FrameMetrics C = an.add_frame(fc);
   const double DC = 7.0 / (6 * rg);
   EXPECT_NEAR(C.D, DC, 1e-15);
@@ -396,14 +399,7 @@ TEST(Propagation, RespondersAndResponseDelayPerDistanceBin) {
     u[0] = 4;
     for (int k : moving) u[static_cast<std::size_t>(k)] = 1.0;
     const std::vector<double> vy = speeds(u, s.units.v0);
-    rubble::PropagationFrame f;
-    f.step = step;
-    f.time = 0.01 * static_cast<double>(step);
-    f.x = p.x;
-    f.y = p.y;
-    f.vx = zero;
-    f.vy = vy;
-    return an.add_frame(f);
+    return an.add_frame(frame_at(p, step, zero, vy));
   };
   // tau 0.25: bin 1's chain particles and one of its non-chain particles.
   const rubble::FrameMetrics A = frame(100, {1, 2, 3, 4});
@@ -437,6 +433,32 @@ TEST(Propagation, RespondersAndResponseDelayPerDistanceBin) {
   EXPECT_EQ(d.bins, 2);
   EXPECT_EQ(d.bins_chain_first, 2);
   EXPECT_DOUBLE_EQ(d.delay, 0.25);
+  // D's ceiling: the mean pre-impact distance from the impact point
+  // (0, six at 1.5, six at 2.5, one at 10.5) over R_g.
+  EXPECT_NEAR(an.distance_ceiling(), (6 * 1.5 + 6 * 2.5 + 10.5) / 14 / an.radius_of_gyration(),
+              1e-14);
+}
+
+// eta's two readings of S1: ranked over the particles with a stress (eta)
+// or over all N, those without a stress at the bottom (eta_all_n).
+TEST(Propagation, EtaWithS1RankedOverTheNetworkOrOverAllParticles) {
+  Cross c;
+  // 5, 6, 7 without contacts (no stress). Over the six with a stress
+  // (100, 90, 80, 70, 60, 2: median 75) S1 = {0, 1, 2}; over all nine
+  // (0, 0, 0 at the bottom: median 60) S1 = {0, 1, 2, 3}.
+  c.trace = {-100, -90, -80, -70, -60, NAN, NAN, NAN, -2};
+  rubble::PropagationAnalyzer an(c.setup(), rubble::PropagationOptions{});
+  // Shear 50, 1, 1, 48, 1, 45, 1, 1, NaN: S2 = the top 30% = {0, 3, 5}.
+  std::vector<double> stress(36, 0.0);
+  const double s12[9] = {50, 1, 1, 48, 1, 45, 1, 1, NAN};
+  for (int k = 0; k < 9; ++k) stress[4 * k + 1] = s12[k];
+  const std::vector<double> zero(9, 0.0);
+  rubble::PropagationFrame f = frame_at(c, 100, zero, zero);
+  f.stress = stress;
+  const rubble::FrameMetrics m = an.add_frame(f);
+  EXPECT_EQ(m.eta_count, 3);
+  EXPECT_DOUBLE_EQ(m.eta, 1.0 / 3.0);        // {0}
+  EXPECT_DOUBLE_EQ(m.eta_all_n, 2.0 / 3.0);  // {0, 3}
 }
 
 TEST(Propagation, SectorsAnticlockwiseFromImpactDirection) {

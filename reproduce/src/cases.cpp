@@ -191,6 +191,7 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   res.response_delay = a.summary.response_delay;
   res.response_delay_bins = a.summary.response_delay_bins;
   res.response_delay_chain_first = a.summary.response_delay_chain_first;
+  res.distance_ceiling = a.distance_ceiling;
   res.ran = true;
   res.wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

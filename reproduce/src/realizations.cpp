@@ -131,13 +131,14 @@ const CaseResult* find_ran(const std::vector<CaseResult>& cases, const std::stri
 }
 
 // Minimum of eta after the impact (NaN if none or no case).
-double eta_minimum(const CaseResult* c, double min_s2_fraction) {
+double eta_minimum(const CaseResult* c, double min_s2_fraction, bool all_n) {
   if (!c || c->metrics.empty()) return NAN;
   const double min_count = min_s2_fraction * c->metrics.front().eta_count;
   double m = NAN;
   for (const FrameMetrics& f : c->metrics) {
-    if (f.tau <= 0 || std::isnan(f.eta) || f.eta_count < min_count) continue;
-    m = std::isnan(m) ? f.eta : std::min(m, f.eta);
+    const double eta = all_n ? f.eta_all_n : f.eta;
+    if (f.tau <= 0 || std::isnan(eta) || f.eta_count < min_count) continue;
+    m = std::isnan(m) ? eta : std::min(m, eta);
   }
   return m;
 }
@@ -190,6 +191,8 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
   r.eta_min_u1 = eta_minimum(find_ran(cases, "bidisp_u1"));
   r.eta_min_u1000 = eta_minimum(find_ran(cases, "bidisp_u1000"));
   r.eta_min_u1000_sampled = eta_minimum(find_ran(cases, "bidisp_u1000"), 0.1);
+  r.eta_min_u1_all_n = eta_minimum(find_ran(cases, "bidisp_u1"), 0, true);
+  r.eta_min_u1000_sampled_all_n = eta_minimum(find_ran(cases, "bidisp_u1000"), 0.1, true);
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
     for (std::size_t k = 0; k < kShareTaus.size(); ++k) {
       const FrameMetrics& f =
@@ -219,9 +222,11 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
                               find_ran(cases, "interior_c"), find_ran(cases, "interior_d")};
   for (int k = 0; k < 4; ++k) {
     if (abcd[k]) {
-      r.rise_slope[static_cast<std::size_t>(k)] =
+      const auto q = static_cast<std::size_t>(k);
+      r.rise_slope[q] =
           propagation_efficiency(*abcd[k], 2e-3 * time_scale, 3e-3 * time_scale, 4e-3 * time_scale)
               .rise_slope;
+      r.rise_slope_over_ceiling[q] = r.rise_slope[q] / abcd[k]->distance_ceiling;
     }
   }
   return r;
@@ -275,6 +280,10 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
       [](const RealizationClaims& r) { return r.eta_min_u1000; });
   row("eta minimum, u_impact = 1000, frames with N(S2) >= 10% of its pre-impact count", "> 0.72",
       "%.3f", [](const RealizationClaims& r) { return r.eta_min_u1000_sampled; });
+  row("eta minimum, u_impact = 1, S1 ranked over all N", "> 0.95", "%.3f",
+      [](const RealizationClaims& r) { return r.eta_min_u1_all_n; });
+  row("eta minimum, u_impact = 1000, N(S2) >= 10%, S1 ranked over all N", "> 0.72", "%.3f",
+      [](const RealizationClaims& r) { return r.eta_min_u1000_sampled_all_n; });
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
     const std::string tau = num("%.3g", kShareTaus[t]);
     row("u = 10, tau " + tau + ": movers on chains", "the response rides the chains", "%.3f",
@@ -313,6 +322,15 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
     const std::size_t hi = pair.first, lo = pair.second;
     row(std::string("rise slope ") + names[hi] + " - " + names[lo], "> 0", "%.2f",
         [hi, lo](const RealizationClaims& r) { return r.rise_slope[hi] - r.rise_slope[lo]; });
+  }
+  // The same with each D over its own ceiling (the surface point of a sees
+  // the aggregate farther off than the interior point of b, c, d).
+  for (const auto& pair : pairs) {
+    const std::size_t hi = pair.first, lo = pair.second;
+    row(std::string("rise slope over D's ceiling, ") + names[hi] + " - " + names[lo], "> 0", "%.2f",
+        [hi, lo](const RealizationClaims& r) {
+          return r.rise_slope_over_ceiling[hi] - r.rise_slope_over_ceiling[lo];
+        });
   }
   // Sectors of case c. The paper numbers its sectors in a fixed frame
   // (Fig. 4a): its chain runs into sector 5 with the kick 60 degrees

@@ -119,10 +119,11 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
         "their static shear at u = 1, so eta measures how far the static shear follows the "
         "chains, less in the denser packing with its narrower stress distribution. The frame "
         "of the shear is not the cause (axes turned by 22.5 or 45 degrees, or the frame-free "
-        "maximum shear: within 0.013). Part of it is which particles S1 ranks: over all N "
-        "(particles without contacts at the bottom) instead of the network, the five give "
-        "0.910-0.939, mean 0.922 (bench/controls/ctl_s1_population.py); the paper does not say. "
-        "Chance level is 50%." +
+        "maximum shear: within 0.013). Part of it is which particles S1 ranks, which the "
+        "paper does not say: over all N (particles without contacts at the bottom) instead "
+        "of the network, " +
+            num("%.3f", eta_minimum(u1, 0, true)) +
+            " on this aggregate (over the realizations: their table). Chance level is 50%." +
             small);
   }
   if (u1000) {
@@ -140,10 +141,14 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
             "packing: 0.663), not the front's speed (the reach row of the table) and not "
             "the contact parameters (restitution 0.2-0.7, friction 0.5-2, beta 0.4-1.6, E x10: "
             "0.59-0.67), nor the shear's sampling in time (averaged over 3-17 frames: within "
-            "0.004). Part of it is which particles S1 ranks: over all N (particles without "
-            "contacts at the bottom) instead of the network, the five give 0.673-0.695, mean "
-            "0.686 (bench/controls/ctl_s1_population.py; the paper does not say); the rest is "
-            "not identified.") +
+            "0.004), each measured on the shipped case by bench/controls "
+            "(bench/results/formation-2026-12-19.md). Part of it is which particles S1 ranks, "
+            "which the paper does not say: over all N (particles without contacts at the "
+            "bottom) instead of the network, ") +
+            num("%.3f", eta_minimum(u1000, 0.1, true)) + " against " +
+            num("%.3f", eta_minimum(u1000, 0.1)) +
+            " on this aggregate over the frames where S2 keeps >= 10% (over the realizations: "
+            "their table); the rest is not identified." +
             small);
   }
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
@@ -228,19 +233,25 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
           "particle II moves one direction's rise slope by as much as the directions differ "
           "(sd 22 between the particles II of one aggregate), so one particle per realization "
           "does not rank them. What sets a's place is the geometry of D: its ceiling (every "
-          "particle moving) is the mean distance from the impact point to the aggregate, 1.57 "
-          "R_g from the surface particles I against 0.98 from the particles II; with D taken "
-          "over that ceiling, a falls below c and d (c - a = +56 [43, 69], a - d = -56 [-69, "
-          "-43]), while b > c and c ~ d do not change (bench/controls/ctl_geometry.py). So a's "
-          "rank against the interior cases is a matter of normalisation, and c > d, the "
-          "paper's order from one particle II, holds for 8 of our 20." +
+          "particle moving, PropagationAnalyzer::distance_ceiling) is the mean distance from "
+          "the impact point to the aggregate, here " +
+              num("%.2f", list[0] ? list[0]->distance_ceiling : NAN) +
+              " R_g from particle I against " +
+              num("%.2f", list[1] ? list[1]->distance_ceiling : NAN) +
+              " from particle II. With D taken over that ceiling, a falls below c and d while "
+              "b > c and c ~ d do not change (20 samples, bench/controls/ctl_geometry.py: c - a "
+              "= +56 [43, 69], a - d = -56 [-69, -43]; five realizations: their table's rise "
+              "slopes over D's ceiling). So a's rank against the interior cases is a matter of "
+              "normalisation, and c > d, the paper's order from one particle II, holds for 8 "
+              "of the 20." +
               small);
       row("propagation efficiency, plateau (mean D, tau 3e-3..4e-3)", "b > c > a > d", p,
           p == "b > c > a > d",
           "as for the rise slope (20 samples, plateau: b - c = +0.034 [0.004, 0.065], c - a "
           "= -0.061 [-0.103, -0.018], a - d = +0.059 [0.017, 0.101], c - d = -0.002 [-0.018, "
-          "0.014]): a ~ b > c ~ d. Over D's ceiling (see the rise slope) c - a = +0.105 "
-          "[0.070, 0.139] and a - d = -0.106 [-0.141, -0.072]: the same geometry." +
+          "0.014]): a ~ b > c ~ d. Over D's ceiling (see the rise slope; the same 20 samples) "
+          "c - a = +0.105 [0.070, 0.139] and a - d = -0.106 [-0.141, -0.072]: the same "
+          "geometry." +
               small);
     }
   }

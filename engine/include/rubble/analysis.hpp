@@ -371,6 +371,10 @@ struct FrameMetrics {
   std::array<int, 8> moving_sector{};
   double u_w = 0;  // (D(tau) - D(tau - T)) / T, NaN before tau0 + T
   double eta = 0;  // N(S1 n S2) / N(S2), NaN without stress
+  // eta with S1 ranked over all N particles (those without a stress at the
+  // bottom) instead of over the particles with a stress: the paper does not
+  // say which it ranks. NaN without stress.
+  double eta_all_n = 0;
   // N(S2): how many particles eta rests on. Late in a disruptive impact few
   // particles keep a stress, and eta becomes the share of a handful.
   int eta_count = 0;
@@ -439,6 +443,11 @@ class PropagationAnalyzer {
     int bins_chain_first = 0;  // of them, bins where the chain median is earlier
   };
   ResponseDelay response_delay() const;
+  // D's ceiling: the value D would take with every particle moving, the mean
+  // pre-impact distance from the impact point over R_g. It differs between
+  // impact points (a surface point sees the aggregate farther off than an
+  // interior one), so D of different impact points compares over it.
+  double distance_ceiling() const;
 
  private:
   PropagationOptions options_;
@@ -446,9 +455,10 @@ class PropagationAnalyzer {
   double dt_ = 0;
   std::int64_t window_steps_ = 1;  // T in steps
   std::vector<std::uint8_t> s1_;
-  std::vector<double> chain_chance_;  // per particle: S1 share of its distance bin
-  std::vector<double> pre_distance_;  // per particle: pre-impact distance from the impact point
-  double extent_ = 0;                 // the largest of them
+  std::vector<std::uint8_t> s1_all_n_;  // S1 ranked over all N (see FrameMetrics::eta_all_n)
+  std::vector<double> chain_chance_;    // per particle: S1 share of its distance bin
+  std::vector<double> pre_distance_;    // per particle: pre-impact distance from the impact point
+  double extent_ = 0;                   // the largest of them
   // The distance bin (bin_width l0 wide) of particle p's pre-impact distance.
   std::size_t distance_bin(std::size_t p) const { return bin_of(pre_distance_[p]); }
   std::size_t distance_bin_count() const { return bin_of(extent_) + 1; }

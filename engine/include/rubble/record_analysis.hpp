@@ -101,6 +101,7 @@ struct RecordAnalysis {
   // PropagationAnalyzer::response_tau(): per particle, the tau it first
   // responded at (+inf: never; NaN: the impacted particle).
   std::vector<double> response_tau;
+  double distance_ceiling = 0;        // PropagationAnalyzer::distance_ceiling() (R_g units)
   std::vector<std::uint8_t> chain;    // (N) S1, the force chains of the propagation
   double radius_of_gyration = 0;      // pre-impact R_g (m)
   double impact_x = 0, impact_y = 0;  // pre-impact position of the impacted particle (m)

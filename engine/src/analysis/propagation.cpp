@@ -97,6 +97,11 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
   for (std::size_t p = 0; p < n_; ++p) abs_trace[p] = std::abs(setup.pre_trace[p]);
   s1_.resize(n_);
   top_fraction(abs_trace, options_.s1_fraction, s1_, scratch_);
+  // The same fraction ranked over all N, a particle without a stress (no
+  // contact) at the bottom: the other reading of the paper's S1 (eta_all_n).
+  for (double& a : abs_trace) a = std::isnan(a) ? 0.0 : a;
+  s1_all_n_.resize(n_);
+  top_fraction(abs_trace, options_.s1_fraction, s1_all_n_, scratch_);
   // The chance level of "a mover is a chain particle": the S1 share among
   // all particles in the mover's pre-impact distance bin.
   impact_particle_ = setup.impact_particle;
@@ -140,6 +145,12 @@ PropagationAnalyzer::PropagationAnalyzer(const PropagationSetup& setup,
   }
   rg_ = std::sqrt(i2 / msum);
   if (!(rg_ > 0)) throw Error("PropagationAnalyzer: radius of gyration is zero");
+}
+
+double PropagationAnalyzer::distance_ceiling() const {
+  double sum = 0;
+  for (double d : pre_distance_) sum += d;
+  return n_ > 0 ? sum / (static_cast<double>(n_) * rg_) : kNaN;
 }
 
 PropagationAnalyzer::ResponseDelay PropagationAnalyzer::response_delay() const {
@@ -272,7 +283,7 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
   }
 
   // eta = N(S1 n S2) / N(S2), S2 = top s2_fraction of max(|s12|, |s21|).
-  f.eta = kNaN;
+  f.eta = f.eta_all_n = kNaN;
   if (!frame.stress.empty()) {
     shear_.resize(n_);
     s2_.resize(n_);
@@ -281,13 +292,17 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
       shear_[p] = (std::isnan(a) || std::isnan(b)) ? kNaN : std::max(a, b);
     }
     top_fraction(shear_, options_.s2_fraction, s2_, scratch_);
-    int n2 = 0, n12 = 0;
+    int n2 = 0, n12 = 0, n12_all = 0;
     for (std::size_t p = 0; p < n_; ++p) {
       n2 += s2_[p];
       n12 += (s2_[p] && s1_[p]) ? 1 : 0;
+      n12_all += (s2_[p] && s1_all_n_[p]) ? 1 : 0;
     }
     f.eta_count = n2;
-    if (n2 > 0) f.eta = static_cast<double>(n12) / n2;
+    if (n2 > 0) {
+      f.eta = static_cast<double>(n12) / n2;
+      f.eta_all_n = static_cast<double>(n12_all) / n2;
+    }
   }
 
   // Failures and scattered particles from the contact list.

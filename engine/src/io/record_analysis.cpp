@@ -159,6 +159,7 @@ void analyse_propagation(const RecordReader& rec, const PreImpact& pre, RecordAn
   a.frames = an.frames();
   a.chain = an.chain();
   a.response_tau = an.response_tau();
+  a.distance_ceiling = an.distance_ceiling();
   a.radius_of_gyration = an.radius_of_gyration();
   a.impact_x = an.impact_x();
   a.impact_y = an.impact_y();

@@ -78,6 +78,7 @@ struct CaseResult {
   // no distance bin qualified) and its bins.
   double response_delay = NAN;
   int response_delay_bins = 0, response_delay_chain_first = 0;
+  double distance_ceiling = NAN;  // PropagationAnalyzer::distance_ceiling() (R_g units)
 };
 
 struct CaseOptions {
@@ -130,6 +131,8 @@ struct RealizationClaims {
   // The same over the frames where S2 still holds >= 10% of its pre-impact
   // count (late in the u = 1000 run it is a handful of particles).
   double eta_min_u1000_sampled = NAN;
+  // The same two with S1 ranked over all N (FrameMetrics::eta_all_n).
+  double eta_min_u1_all_n = NAN, eta_min_u1000_sampled_all_n = NAN;
   double coordination_bulk = NAN;  // network particles off the outer boundary
   // u = 10: share of the movers (impacted particle excluded) that are chain
   // particles, and the share chance gives at the same distances, at the
@@ -143,6 +146,9 @@ struct RealizationClaims {
   // u = 10: FrameMetrics::reach at the three frames.
   std::array<double, 3> reach{NAN, NAN, NAN};
   std::array<double, 4> rise_slope{NAN, NAN, NAN, NAN};  // a (u = 1), b, c, d
+  // The rise slope of D over D's ceiling (CaseResult::distance_ceiling):
+  // comparable between the surface point of a and the interior one of b-d.
+  std::array<double, 4> rise_slope_over_ceiling{NAN, NAN, NAN, NAN};
   // Case c: the sector (1..8, ours: anticlockwise from the kick) with the
   // largest D early (tau 2.5e-4) and at the end of the run; 0 if none moves.
   int c_early_sector = 0, c_late_sector = 0;
@@ -152,7 +158,8 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
 const CaseResult* find_ran(const std::vector<CaseResult>& cases, const std::string& key);
 // Minimum of eta over the frames after the impact (NaN if none, or no case),
 // over the frames whose N(S2) is at least min_s2_fraction of frame 0's.
-double eta_minimum(const CaseResult* c, double min_s2_fraction = 0);
+// all_n: of FrameMetrics::eta_all_n (S1 ranked over all N) instead of eta.
+double eta_minimum(const CaseResult* c, double min_s2_fraction = 0, bool all_n = false);
 // The cases realization_claims() reads (a at u = 1, 10, 1000; b, c, d).
 bool is_claim_case(const std::string& key);
 
