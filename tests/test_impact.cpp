@@ -192,6 +192,35 @@ TEST(ImpactTarget, SurfaceParticleOfAGivenDiameter) {
   expect_contains(error_of(spec, w), "no particle matches");
 }
 
+// The size of a continuous distribution is named by mass: the paper's
+// power-law impact strikes "a surface particle (M = 3.84 m_bar)". On the
+// 37-particle patch with one 5 m particle on the outer ring at 0 deg, that
+// particle has M = (1/8) / ((36 + 1/8) / 37) = 0.128 m_bar and the 10 m
+// ones 1.024 m_bar; the match is within 5% (kImpactMassTolerance).
+TEST(ImpactTarget, SurfaceParticleOfAGivenMass) {
+  HexPatch h = hex_patch(3, 0, 0);
+  const int outer = h.index(3, 0);
+  h.particles[static_cast<std::size_t>(outer)].radius = 2.5;
+  const World w = make_world(h.particles);
+  const double m_small = 0.125 / ((36 + 0.125) / 37);
+  ImpactSpec spec = spec_of("surface");
+  spec.polar_angle_deg = 0;
+  spec.u_impact = 10;
+  spec.mass_over_mean = m_small * 1.04;  // inside the tolerance
+  ImpactPlan plan = plan_impact(spec, w, kUnits);
+  EXPECT_EQ(plan.target, outer);
+  // The plan states the mass and the nondimensional momentum M u_impact.
+  expect_contains(plan.description, "M = 0.128 m_bar, momentum 1.28");
+  spec.mass_over_mean = m_small * 1.06;  // outside it: no particle has that mass
+  expect_contains(error_of(spec, w), "no particle matches");
+  // A 10 m particle: the nearest polar angle with one on the surface.
+  spec.mass_over_mean = 1;
+  plan = plan_impact(spec, w, kUnits);
+  EXPECT_NE(plan.target, outer);
+  EXPECT_DOUBLE_EQ(w.state().radius[static_cast<std::size_t>(plan.target)], kR);
+  expect_contains(plan.description, "nearest to 0.0 deg with M = 1 m_bar (+-5%)");
+}
+
 // A 10 m hexagonal patch (19 particles, ids 0..18) with, on top at 90
 // deg, a 10 m particle (id 19) enclosed by a closed ring of ten
 // overlapping 5 m ones (ids 20..29; centres 7.5 m out, 36 deg apart, one

@@ -119,6 +119,15 @@ TEST(Reproduce, AdaptScenarioTextReplacesAggregateDropsRendersScalesDuration) {
   EXPECT_NE(same.find("bidisperse_3000"), std::string::npos);
   EXPECT_NE(same.find("duration_t0 = 6.3e-3"), std::string::npos);
   EXPECT_EQ(same.find("[effects]"), std::string::npos);
+  // A stand-in aggregate drops the impact's mass filter (its size
+  // distribution need not have a particle of that mass); the scenario's own
+  // aggregate keeps it.
+  const std::string by_mass =
+      "[particles]\naggregate = \"a.h5\"\n[impact]\nmass_over_mean = 3.84\nu_impact = 1\n";
+  EXPECT_EQ(adapt_scenario_text(by_mass, "/abs/agg.h5", 1, 1).find("mass_over_mean"),
+            std::string::npos);
+  EXPECT_NE(adapt_scenario_text(by_mass, "", 1, 1).find("mass_over_mean = 3.84"),
+            std::string::npos);
 }
 
 TEST(Reproduce, EveryPaperScenarioParsesOnTheQuickAggregate) {

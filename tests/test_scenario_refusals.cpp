@@ -77,6 +77,12 @@ TEST(ScenarioRefusal, ImpactKeysThatDoNotFitTogether) {
                {"[impact] id", "required with target = \"id\""});
   expect_names(parse_error(on_aggregate("[impact]\ntarget = \"boulder\"\nu_impact = 1\n")),
                {"[impact] boulder_diameter", "required with target = \"boulder\""});
+  // Two size filters at once, and a negative mass.
+  expect_names(
+      parse_error(on_aggregate("[impact]\ndiameter = 10\nmass_over_mean = 3.84\nu_impact = 1\n")),
+      {"[impact] mass_over_mean", "give diameter or mass_over_mean, not both"});
+  expect_names(parse_error(on_aggregate("[impact]\nmass_over_mean = -1\nu_impact = 1\n")),
+               {"[impact] mass_over_mean", ">= 0 (mean particle masses)"});
   // Unknown enumeration values.
   expect_names(parse_error(on_aggregate("[impact]\ntarget = \"edge\"\nu_impact = 1\n")),
                {"/x/s.toml:4", "[impact] target", "= \"edge\"", "must be one of"});

@@ -77,6 +77,9 @@ std::string adapt_scenario_text(const std::string& text, const std::string& aggr
       out << "aggregate = \"" << aggregate << "\"\n";
       continue;
     }
+    // A mass in mean particle masses names a particle of the scenario's own
+    // size distribution; a stand-in aggregate of another one has none.
+    if (!aggregate.empty() && table == "[impact]" && key == "mass_over_mean") continue;
     if (gravity_every > 1 && table == "[effects]" && key == "gravity_every") continue;
     if (duration_scale != 1 && table == "[run]" && key == "duration_t0") {
       const double v = std::strtod(line.substr(line.find('=') + 1).c_str(), nullptr);
@@ -184,6 +187,13 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   res.radius_of_gyration = a.radius_of_gyration;
   res.u_threshold = a.summary.u_threshold;
   res.impact_particle = a.impact.particle;
+  {
+    double sum = 0;
+    for (double m : a.statics.mass) sum += m;
+    const double m_bar = sum / static_cast<double>(a.statics.mass.size());
+    res.impact_mass_over_mean = a.statics.mass[static_cast<std::size_t>(a.impact.particle)] / m_bar;
+    res.impact_momentum = res.impact_mass_over_mean * a.impact.u_impact;
+  }
   res.impact_dir[0] = a.impact.direction[0];
   res.impact_dir[1] = a.impact.direction[1];
   res.impact_x = a.impact_x;

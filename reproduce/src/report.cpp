@@ -295,19 +295,23 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
      << chain.from << " to sphere " << chain.to << ", fitted as a power law of u_impact.\n\n";
 
   // ----------------------------------------------------------------- cases
-  md << "## Runs\n\n| case | aggregate | N | steps | dt (t0) | wall (s) | note |\n"
-        "|---|---|---|---|---|---|---|\n";
+  md << "## Runs\n\nM: the struck particle's mass over the mean particle mass; M u: the "
+        "nondimensional impact momentum (m_bar v0), which the paper gives for its cases.\n\n"
+        "| case | aggregate | N | M (m_bar) | M u | steps | dt (t0) | wall (s) | note |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
   for (const CaseResult& c : cases) {
     md << "| " << c.spec.key << " | " << fs::path(c.aggregate).filename().string() << " | ";
     if (c.ran) {
-      md << c.particles << " | " << c.steps << " | " << num("%.3g", c.plan.dt / c.units.t0) << " | "
-         << num("%.1f", c.wall_seconds) << " | " << c.note << " |\n";
+      md << c.particles << " | " << num("%.3g", c.impact_mass_over_mean) << " | "
+         << num("%.4g", c.impact_momentum) << " | " << c.steps << " | "
+         << num("%.3g", c.plan.dt / c.units.t0) << " | " << num("%.1f", c.wall_seconds) << " | "
+         << c.note << " |\n";
     } else {
-      md << "- | - | - | - | skipped: " << c.skipped << " |\n";
+      md << "- | - | - | - | - | - | skipped: " << c.skipped << " |\n";
     }
   }
-  md << "| 1D chains | - | " << chain.particles << " | - | - | " << num("%.1f", chain.wall_seconds)
-     << " | " << chain.runs.size() << " strikes |\n\n";
+  md << "| 1D chains | - | " << chain.particles << " | - | - | - | - | "
+     << num("%.1f", chain.wall_seconds) << " | " << chain.runs.size() << " strikes |\n\n";
   if (base) {
     md << "Units of the bi-disperse aggregate: l0 = " << num("%.4g", base->units.l0)
        << " m, t0 = " << num("%.4g", base->units.t0) << " s, v0 = " << num("%.4g", base->units.v0)

@@ -54,6 +54,10 @@ struct FormationSpec {
 };
 
 // What the impact hits, how and how hard (paper Sec. 3.1-3.3).
+// Relative tolerance of ImpactSpec::mass_over_mean: the impact momentum
+// M u_impact is then within 5% of the one asked for.
+inline constexpr double kImpactMassTolerance = 0.05;
+
 struct ImpactSpec {
   bool enabled = false;
   std::string target = "surface";  // "id" | "surface" | "boulder" | "interior"
@@ -63,6 +67,11 @@ struct ImpactSpec {
   double point[2] = {0, 0};        // target = "interior": nearest this point (m, from the COM)
   bool on_chain = false;           // "interior": only force-chain particles (|virial| > median)
   double diameter = 0;             // "surface"/"interior": only this diameter (m), 0 = any
+  // "surface"/"interior": only particles whose mass is within
+  // kImpactMassTolerance of this multiple of the mean particle mass (the
+  // paper's "M = 3.84 m_bar"), 0 = any; for size distributions with no
+  // exact diameter to name.
+  double mass_over_mean = 0;
   // "interior": only particles with at least this many contacts whose contact
   // directions leave no half-plane free (every kick direction then presses
   // on at least one neighbour); see caged_by_contacts().

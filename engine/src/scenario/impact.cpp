@@ -26,8 +26,22 @@ std::vector<double> virial_magnitude(const World& world) {
   return v;
 }
 
-bool diameter_ok(const ImpactSpec& spec, double radius) {
-  return spec.diameter <= 0 || std::fabs(2 * radius - spec.diameter) <= 1e-6 * spec.diameter;
+double mean_mass(const StateView& s) {
+  double sum = 0;
+  for (std::size_t q = 0; q < s.size(); ++q) sum += s.mass[q];
+  return sum / static_cast<double>(s.size());
+}
+
+// The size filter of "surface" and "interior": the diameter (exact, for the
+// discrete distributions) or the mass in mean particle masses (within
+// kImpactMassTolerance, for continuous ones).
+bool size_ok(const ImpactSpec& spec, const StateView& s, double m_bar, std::size_t q) {
+  if (spec.diameter > 0) return std::fabs(2 * s.radius[q] - spec.diameter) <= 1e-6 * spec.diameter;
+  if (spec.mass_over_mean > 0) {
+    return std::fabs(s.mass[q] / m_bar - spec.mass_over_mean) <=
+           kImpactMassTolerance * spec.mass_over_mean;
+  }
+  return true;
 }
 
 // The outermost particle whose disk the ray from (cx, cy) at angle a (rad)
@@ -109,6 +123,7 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
   const int n = static_cast<int>(s.size());
   if (n == 0) throw Error("impact: the aggregate is empty");
   const auto [cx, cy] = centre_of_mass(s);
+  const double m_bar = mean_mass(s);
   ImpactPlan plan;
   char buf[256];
 
@@ -124,8 +139,8 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
     // disk the ray from the COM crosses (the one the ray leaves the aggregate
     // through). With a diameter, the nearest angle (stepping 0.1 degree to
     // either side, the smaller deviation first) whose surface particle has
-    // that diameter: filtering the candidates instead would pick a particle
-    // of that size buried under a surface particle of another size.
+    // that diameter (or mass): filtering the candidates instead would pick a
+    // particle of that size buried under a surface particle of another size.
     plan.target = -1;
     double used = spec.polar_angle_deg;
     for (int k = 0; k <= 1800 && plan.target < 0; ++k) {
@@ -133,7 +148,7 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
         if (k == 0 && side < 0) continue;
         const double deg = spec.polar_angle_deg + side * 0.1 * k;
         const int p = surface_particle(s, cx, cy, deg * std::numbers::pi / 180);
-        if (p >= 0 && diameter_ok(spec, s.radius[static_cast<std::size_t>(p)])) {
+        if (p >= 0 && size_ok(spec, s, m_bar, static_cast<std::size_t>(p))) {
           plan.target = p;
           used = deg;
           break;
@@ -141,10 +156,16 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
       }
     }
     if (used != spec.polar_angle_deg) {
-      std::snprintf(
-          buf, sizeof buf,
-          "surface particle %d at polar angle %.1f deg (nearest to %.1f deg with d = %g m)",
-          plan.target, used, spec.polar_angle_deg, spec.diameter);
+      char size[64];
+      if (spec.diameter > 0) {
+        std::snprintf(size, sizeof size, "d = %g m", spec.diameter);
+      } else {
+        std::snprintf(size, sizeof size, "M = %g m_bar (+-%g%%)", spec.mass_over_mean,
+                      100 * kImpactMassTolerance);
+      }
+      std::snprintf(buf, sizeof buf,
+                    "surface particle %d at polar angle %.1f deg (nearest to %.1f deg with %s)",
+                    plan.target, used, spec.polar_angle_deg, size);
     } else {
       std::snprintf(buf, sizeof buf, "surface particle %d at polar angle %.1f deg", plan.target,
                     spec.polar_angle_deg);
@@ -187,7 +208,7 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
     ContactCage cage;
     for (int k = 0; k < n; ++k) {
       const auto q = static_cast<std::size_t>(k);
-      if (!diameter_ok(spec, s.radius[q])) continue;
+      if (!size_ok(spec, s, m_bar, q)) continue;
       if (spec.on_chain && !(vir[q] > median)) continue;
       const double d = std::hypot(s.x[q] - cx - spec.point[0], s.y[q] - cy - spec.point[1]);
       if (!(d < best)) continue;
@@ -239,7 +260,11 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
   plan.direction[1] = dy / len;
   plan.speed = spec.speed > 0 ? spec.speed : spec.u_impact * units.v0;
   plan.u_impact = plan.speed / units.v0;
-  std::snprintf(buf, sizeof buf, ", u_impact = %.4g (%.4g m/s)", plan.u_impact, plan.speed);
+  // The paper states each impact by its nondimensional momentum M u_impact
+  // (in m_bar v0; 17.80 for its a, boulder and power-law cases).
+  const double m_rel = s.mass[t] / m_bar;
+  std::snprintf(buf, sizeof buf, ", u_impact = %.4g (%.4g m/s), M = %.3g m_bar, momentum %.4g",
+                plan.u_impact, plan.speed, m_rel, m_rel * plan.u_impact);
   plan.description = desc + buf;
   return plan;
 }

@@ -381,6 +381,10 @@ Scenario parse_tables(const std::string& text, const std::string& path,
     im.point[1] = pt[1];
     im.on_chain = s.boolean("on_chain", false);
     im.diameter = s.number("diameter", 0, 0, 1e6, ">= 0 (m)");
+    im.mass_over_mean = s.number("mass_over_mean", 0, 0, 1e9, ">= 0 (mean particle masses)");
+    if (im.diameter > 0 && im.mass_over_mean > 0) {
+      s.fail("mass_over_mean", "give diameter or mass_over_mean, not both");
+    }
     im.min_contacts = s.integer("min_contacts", im.min_contacts, 0, 64);
     im.direction = s.string("direction", im.direction, {"center", "angle", "chain"});
     im.angle_deg = s.number("angle_deg", 0, -360, 360, "in [-360, 360]");

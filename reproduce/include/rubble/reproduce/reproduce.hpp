@@ -72,6 +72,9 @@ struct CaseResult {
   double radius_of_gyration = 0;      // m
   double u_threshold = 0;
   int impact_particle = -1;
+  // The struck particle's mass over the mean particle mass, and the
+  // nondimensional impact momentum M u_impact (m_bar v0) the paper states.
+  double impact_mass_over_mean = NAN, impact_momentum = NAN;
   double impact_dir[2] = {0, 0};
   double impact_x = 0, impact_y = 0;  // pre-impact position (m)
   // PropagationAnalyzer::response_delay() over the run (t0 units, NaN if
@@ -102,9 +105,11 @@ std::vector<CaseSpec> paper_cases();
 CaseResult run_case(const CaseSpec& spec, const CaseOptions& options);
 
 // The scenario text a run uses: the file's text with the aggregate replaced
-// (quick runs), the [[render]] tables removed (reproduce draws its own
-// figures), [run] duration_t0 scaled and, for gravity_every > 1, gravity
-// refreshed every that many steps. Exposed for the tests.
+// (quick runs; [impact] mass_over_mean then dropped, as a stand-in of
+// another size distribution has no particle of that mass), the [[render]]
+// tables removed (reproduce draws its own figures), [run] duration_t0 scaled
+// and, for gravity_every > 1, gravity refreshed every that many steps.
+// Exposed for the tests.
 std::string adapt_scenario_text(const std::string& text, const std::string& aggregate,
                                 double duration_scale, int gravity_every);
 
