@@ -127,6 +127,15 @@ def test_analyze_matches_the_command(recorded, tmp_path):
     assert np.all(np.diff(prop["responded"]) >= 0)
     assert np.all(prop["moving_chain"] <= prop["responded_chain"])
     assert np.all((prop["reach"] >= 0) & (prop["reach"] <= 1))
+    # eta's two readings are shares of the same S2 (eta_count particles), so
+    # each is a whole number of them; ranking S1 over all N only adds
+    # particles to S1 (the network's top half is inside the top half of N
+    # when the particles without contacts rank last), never fewer.
+    n2 = prop["eta_count"]
+    assert np.all(n2 > 0)
+    for eta in (prop["eta"], prop["eta_all_n"]):
+        np.testing.assert_allclose(eta * n2, np.round(eta * n2), atol=1e-9)
+    assert np.all(prop["eta_all_n"] >= prop["eta"])
 
 
 def test_analyze_keeps_files_when_asked(recorded, tmp_path):

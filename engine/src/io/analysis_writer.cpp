@@ -167,7 +167,7 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
   Csv prop(out / "propagation.csv",
            "frame,step,tau,D,D_s1,D_s2,D_s3,D_s4,D_s5,D_s6,D_s7,D_s8,moving,u_w,eta,sliding,"
            "rolling,failures_chain_pair,zero_coordination,scattered,eta_count,moving_chain,"
-           "moving_chain_chance,responded,responded_chain,responded_chain_chance,reach");
+           "moving_chain_chance,responded,responded_chain,responded_chain_chance,reach,eta_all_n");
   Csv fail(out / "failures.csv", "frame,step,tau,i,j,x_m,y_m,sliding,rolling,chain_pair");
   Csv scat(out / "scattered.csv", "frame,step,tau,particle,x_m,y_m");
   Csv speed(out / "chain_speeds.csv",
@@ -182,9 +182,9 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
     std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu,%d", m.moving, m.u_w, m.eta,
                  m.sliding, m.rolling, m.failures_chain_pair, m.zero_coordination,
                  m.scattered.size(), m.eta_count);
-    std::fprintf(prop.file(), ",%d,%.10g,%d,%d,%.10g,%.10g\n", m.moving_chain,
+    std::fprintf(prop.file(), ",%d,%.10g,%d,%d,%.10g,%.10g,%.10g\n", m.moving_chain,
                  m.moving_chain_chance, m.responded_response, m.responded_chain,
-                 m.responded_chain_chance, m.reach);
+                 m.responded_chain_chance, m.reach, m.eta_all_n);
     for (const FailureEvent& e : m.failures) {
       std::fprintf(fail.file(), "%d,%lld,%.10g,%d,%d,%.10g,%.10g,%d,%d,%d\n", frame, step, m.tau,
                    e.i, e.j, e.x, e.y, (e.flags & kSliding) ? 1 : 0, (e.flags & kRolling) ? 1 : 0,
@@ -209,9 +209,9 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
 }
 
 void write_propagation_h5(const RecordAnalysis& a, H5Out& h5) {
-  std::vector<double> tau, D, Dsec, uw, eta, chain_chance, responded_chance, reach;
+  std::vector<double> tau, D, Dsec, uw, eta, eta_all_n, chain_chance, responded_chance, reach;
   std::vector<std::int32_t> step, sliding, rolling, scattered, moving_chain, responded,
-      responded_chain;
+      responded_chain, eta_count;
   for (const FrameMetrics& m : a.frames) {
     step.push_back(static_cast<std::int32_t>(m.step));
     tau.push_back(m.tau);
@@ -219,6 +219,8 @@ void write_propagation_h5(const RecordAnalysis& a, H5Out& h5) {
     Dsec.insert(Dsec.end(), m.D_sector.begin(), m.D_sector.end());
     uw.push_back(m.u_w);
     eta.push_back(m.eta);
+    eta_all_n.push_back(m.eta_all_n);
+    eta_count.push_back(m.eta_count);
     sliding.push_back(m.sliding);
     rolling.push_back(m.rolling);
     scattered.push_back(static_cast<std::int32_t>(m.scattered.size()));
@@ -236,6 +238,8 @@ void write_propagation_h5(const RecordAnalysis& a, H5Out& h5) {
   h5.doubles(gp, "D_sector", Dsec, 8);
   h5.doubles(gp, "u_w", uw);
   h5.doubles(gp, "eta", eta);
+  h5.doubles(gp, "eta_all_n", eta_all_n);
+  h5.ints(gp, "eta_count", eta_count);
   h5.ints(gp, "sliding", sliding);
   h5.ints(gp, "rolling", rolling);
   h5.ints(gp, "scattered", scattered);
