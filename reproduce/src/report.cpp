@@ -119,7 +119,9 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
         "their static shear at u = 1, so eta measures how far the static shear follows the "
         "chains, less in the denser packing with its narrower stress distribution. The frame "
         "of the shear is not the cause (axes turned by 22.5 or 45 degrees, or the frame-free "
-        "maximum shear: within 0.013). Part of it is which particles S1 ranks, which the "
+        "maximum shear: within 0.013), nor the impact point (20 surface impacts, at polar "
+        "angles 0, 90, 180 and 270 degrees on each realization: 0.880-0.925, "
+        "bench/controls/ctl_eta_points.py). Part of it is which particles S1 ranks, which the "
         "paper does not say: over all N (particles without contacts at the bottom) instead "
         "of the network, " +
             num("%.3f", eta_minimum(u1, 0, true)) +
@@ -141,8 +143,12 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
             "packing: 0.663), not the front's speed (the reach row of the table) and not "
             "the contact parameters (restitution 0.2-0.7, friction 0.5-2, beta 0.4-1.6, E x10: "
             "0.59-0.67), nor the shear's sampling in time (averaged over 3-17 frames: within "
-            "0.004), each measured on the shipped case by bench/controls "
-            "(bench/results/formation-2026-12-19.md). Part of it is which particles S1 ranks, "
+            "0.004), nor the area that divides the dynamic stress (each particle's pre-impact "
+            "area instead of its area in the frame: within 0.01 on all five realizations), each "
+            "measured on the shipped case by bench/controls "
+            "(bench/results/formation-2026-12-19.md), nor the impact point (20 surface impacts, "
+            "at polar angles 0, 90, 180 and 270 degrees on each realization: 0.599-0.680, none "
+            "above 0.72; over all N 0.646-0.705). Part of it is which particles S1 ranks, "
             "which the paper does not say: over all N (particles without contacts at the "
             "bottom) instead of the network, ") +
             num("%.3f", eta_minimum(u1000, 0.1, true)) + " against " +
