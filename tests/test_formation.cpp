@@ -232,5 +232,26 @@ TEST(Formation, FirstRelaxationRunsWithItsOwnRollingResistance) {
   EXPECT_EQ(f.world.def().material.shape_beta, f.scenario.material.shape_beta);
 }
 
+// [formation] viscous_damping_t_ff: the collapse's drag in units of 1/t_ff,
+// so one value means the same on aggregates of every size (a lighter drag,
+// 0.3/t_ff, raised Z by 0.05 at N = 3000: bench/results). The setup line
+// states t_ff and the drag; every later phase's drag is a multiple of it.
+double drag_times_t_ff(const Formed& f) {
+  const std::string log = joined(f.report.log);
+  const auto at = log.find("t_ff = ");
+  EXPECT_NE(at, std::string::npos) << log;
+  double t_ff = 0, drag = 0;
+  EXPECT_EQ(std::sscanf(log.c_str() + at, "t_ff = %lf s, drag %lf", &t_ff, &drag), 2) << log;
+  return drag * t_ff;
+}
+
+TEST(Formation, DragInFreeFallTimes) {
+  // The printed figures have 3-4 digits.
+  EXPECT_NEAR(drag_times_t_ff(form(40, 2)), 1.0, 2e-3);
+  const Formed light = form(40, 2, "[formation]\nviscous_damping_t_ff = 0.3\n");
+  EXPECT_NEAR(drag_times_t_ff(light), 0.3, 1e-3);
+  expect_static(light.report);
+}
+
 }  // namespace
 }  // namespace rubble

@@ -92,6 +92,14 @@ TEST(ScenarioRefusal, ImpactKeysThatDoNotFitTogether) {
                {"[impact] angle_deg", "in [-360, 360]"});
 }
 
+TEST(ScenarioRefusal, FormationDragGivenTwice) {
+  const std::string both = "[formation]\nviscous_damping = 1e-4\nviscous_damping_t_ff = 0.3\n";
+  expect_names(parse_error(on_aggregate(both)),
+               {"[formation] viscous_damping_t_ff", "not both"});
+  expect_names(parse_error(on_aggregate("[formation]\nviscous_damping_t_ff = 0\n")),
+               {"[formation] viscous_damping_t_ff", "in [1e-3, 1e3] (1/t_ff)"});
+}
+
 TEST(ScenarioRefusal, RunKeysThatDoNotFitTogether) {
   expect_names(parse_error(on_aggregate("[run]\nduration_t0 = 1e-3\nduration_s = 1\n")),
                {"/x/s.toml:4", "[run] duration_t0", "not both"});

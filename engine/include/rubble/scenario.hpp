@@ -29,7 +29,8 @@ struct FormationSpec {
   double nucleus_diameter = 0;        // (m), 0 = the largest generated diameter
   double annulus_inner = 0;           // (m), 0 = 3 nucleus diameters
   double initial_fill = 0.45;         // area fraction of the annulus filled at start
-  double viscous_damping = 0;         // c (1/s), 0 = 1/free-fall time
+  double viscous_damping = 0;         // c (1/s), 0 = viscous_damping_t_ff / free-fall time
+  double viscous_damping_t_ff = 1;    // c in 1/t_ff units (every phase's drag scales with c)
   double soft_modulus_factor = 1e-5;  // collapse at E*factor, then relax at E (1 = off)
   double steps_per_collision = 30;    // dt = Hertz time / this (at the infall speed)
   double ke_threshold = 1e-6;         // static: KE < this * |initial potential energy|

@@ -419,7 +419,7 @@ World form_aggregate(const Scenario& sc, int threads, FormationReport& report,
   const double G = kGravitationalConstant;
   const double t_ff = std::sqrt(r_out * r_out * r_out / (G * mass));
   const double v_fall = std::sqrt(2 * G * mass * (1 / r_in - 1 / r_out));
-  const double drag = f.viscous_damping > 0 ? f.viscous_damping : 1.0 / t_ff;
+  const double drag = f.viscous_damping > 0 ? f.viscous_damping : f.viscous_damping_t_ff / t_ff;
 
   // The collapse and the stiffening may run with their own friction and
   // rolling resistance (see FormationSpec); the final relaxation restores

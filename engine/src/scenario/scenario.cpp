@@ -351,6 +351,11 @@ Scenario parse_tables(const std::string& text, const std::string& path,
     f.annulus_inner = s.number("annulus_inner", f.annulus_inner, 0, 1e9, ">= 0 (m)");
     f.initial_fill = s.number("initial_fill", f.initial_fill, 0.01, 0.6, "in [0.01, 0.6]");
     f.viscous_damping = s.number("viscous_damping", f.viscous_damping, 0, 1e6, "in [0, 1e6] (1/s)");
+    f.viscous_damping_t_ff = s.number("viscous_damping_t_ff", f.viscous_damping_t_ff, 1e-3, 1e3,
+                                      "in [1e-3, 1e3] (1/t_ff)");
+    if (s.has("viscous_damping") && s.has("viscous_damping_t_ff")) {
+      s.fail("viscous_damping_t_ff", "give viscous_damping (1/s) or viscous_damping_t_ff, not both");
+    }
     f.soft_modulus_factor =
         s.number("soft_modulus_factor", f.soft_modulus_factor, 1e-8, 1.0, "in [1e-8, 1]");
     f.steps_per_collision =
