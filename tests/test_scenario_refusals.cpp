@@ -94,8 +94,7 @@ TEST(ScenarioRefusal, ImpactKeysThatDoNotFitTogether) {
 
 TEST(ScenarioRefusal, FormationDragGivenTwice) {
   const std::string both = "[formation]\nviscous_damping = 1e-4\nviscous_damping_t_ff = 0.3\n";
-  expect_names(parse_error(on_aggregate(both)),
-               {"[formation] viscous_damping_t_ff", "not both"});
+  expect_names(parse_error(on_aggregate(both)), {"[formation] viscous_damping_t_ff", "not both"});
   expect_names(parse_error(on_aggregate("[formation]\nviscous_damping_t_ff = 0\n")),
                {"[formation] viscous_damping_t_ff", "in [1e-3, 1e3] (1/t_ff)"});
 }

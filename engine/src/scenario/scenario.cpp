@@ -354,7 +354,8 @@ Scenario parse_tables(const std::string& text, const std::string& path,
     f.viscous_damping_t_ff = s.number("viscous_damping_t_ff", f.viscous_damping_t_ff, 1e-3, 1e3,
                                       "in [1e-3, 1e3] (1/t_ff)");
     if (s.has("viscous_damping") && s.has("viscous_damping_t_ff")) {
-      s.fail("viscous_damping_t_ff", "give viscous_damping (1/s) or viscous_damping_t_ff, not both");
+      s.fail("viscous_damping_t_ff",
+             "give viscous_damping (1/s) or viscous_damping_t_ff, not both");
     }
     f.soft_modulus_factor =
         s.number("soft_modulus_factor", f.soft_modulus_factor, 1e-8, 1.0, "in [1e-8, 1]");
