@@ -22,6 +22,20 @@ def analyze(rec, out):
             csv.DictReader(open(out + "/propagation.csv"))]
 
 
+def rerun(r, d, sets, threads=1):
+    """The u = 1000 case on realization r into folder d (no render, gravity
+    every step as reproduce runs it), with these extra --set overrides;
+    skipped when d already holds its record."""
+    if os.path.exists(d + "/record.h5"):
+        return
+    cmd = ["nice", "-n", "5", EXE, "run", ROOT + "/scenarios/paper/bidisp_u1000.toml", "-o", d,
+           "--force", "--no-render", "--threads", str(threads),
+           "--set", "particles.aggregate=\"%s\"" % AGGS[r], "--set", "effects.gravity_every=1"]
+    for kv in sets:
+        cmd += ["--set", kv]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
 def summary(rows, n):
     post = [r for r in rows if r["tau"] > 0 and r["eta"] == r["eta"]]
     m = min(post, key=lambda r: r["eta"])
@@ -47,14 +61,7 @@ def main():
     if "--dt" in sys.argv:
         for r in sys.argv[sys.argv.index("--dt") + 1:]:
             d = ROOT + "/out/ctl/eta_dt/%s" % r
-            if not os.path.exists(d + "/record.h5"):
-                subprocess.run(["nice", "-n", "5", EXE, "run",
-                                ROOT + "/scenarios/paper/bidisp_u1000.toml", "-o", d, "--force",
-                                "--no-render", "--threads", "1",
-                                "--set", "particles.aggregate=\"%s\"" % AGGS[r],
-                                "--set", "effects.gravity_every=1",
-                                "--set", "run.dt_hertz_fraction=0.01"], check=True,
-                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            rerun(r, d, ["run.dt_hertz_fraction=0.01"])
             rows = analyze(d + "/record.h5", d + "/analysis")
             base = analyze(RECS[r], ROOT + "/out/ctl/eta/%s" % r)
             s = summary(rows, 3000)

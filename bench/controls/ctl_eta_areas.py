@@ -23,13 +23,7 @@ import sys
 import h5py
 import numpy as np
 
-
-def top(v, frac):
-    ok = np.isfinite(v)
-    k = int(round(frac * ok.sum()))
-    out = np.zeros(len(v), bool)
-    out[np.argsort(-np.where(ok, v, -np.inf), kind="stable")[:k]] = True
-    return out
+from eta_common import top
 
 
 def moments(c, radius, inertia, omega, torque):

@@ -12,13 +12,7 @@ import csv, sys, warnings
 import h5py
 import numpy as np
 
-
-def top(v, frac):
-    ok = np.isfinite(v)
-    k = int(round(frac * ok.sum()))
-    out = np.zeros(len(v), bool)
-    out[np.argsort(-np.where(ok, v, -np.inf))[:k]] = True
-    return out
+from eta_common import top
 
 
 def main(record, structure, window=1):

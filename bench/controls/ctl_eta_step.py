@@ -7,22 +7,15 @@ collision at 5 m/s). Each realization's u = 1000 case rerun at the paper's
 step, frames every 5 steps (1.33e-5 t0, near the default run's 1.2e-5), and
 eta's minimum read as the REPORT reads it.
 Usage: ctl_eta_step.py [r1 r2 ...]"""
-import json, os, subprocess, sys
+import sys
 
-from ctl_eta import AGGS, EXE, RECS, ROOT, analyze, summary
+from ctl_eta import AGGS, RECS, ROOT, analyze, rerun, summary
 
 
 def main():
     for r in sys.argv[1:] or list(AGGS):
         d = ROOT + "/out/ctl/eta_step/%s" % r
-        if not os.path.exists(d + "/record.h5"):
-            subprocess.run(["nice", "-n", "5", EXE, "run",
-                            ROOT + "/scenarios/paper/bidisp_u1000.toml", "-o", d, "--force",
-                            "--no-render", "--threads", "2",
-                            "--set", "particles.aggregate=\"%s\"" % AGGS[r],
-                            "--set", "effects.gravity_every=1",
-                            "--set", "run.dt_t0=2.66e-6", "--set", "output.every_steps=5"],
-                           check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        rerun(r, d, ["run.dt_t0=2.66e-6", "output.every_steps=5"], threads=2)
         paper = summary(analyze(d + "/record.h5", d + "/analysis"), 3000)
         ours = summary(analyze(RECS[r], ROOT + "/out/ctl/eta/%s" % r), 3000)
         print(r, "eta minimum (S2 >= 10%%): our step %.3f, the paper's %.3f; "

@@ -13,13 +13,7 @@ import csv, sys
 import h5py
 import numpy as np
 
-
-def top(v, frac):
-    ok = np.isfinite(v)
-    k = int(round(frac * ok.sum()))
-    out = np.zeros(len(v), bool)
-    out[np.argsort(-np.where(ok, v, -np.inf), kind="stable")[:k]] = True
-    return out
+from eta_common import top
 
 
 def chance(members, chain, has, dist, l0):

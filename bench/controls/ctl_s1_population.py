@@ -10,13 +10,7 @@ import sys
 import h5py
 import numpy as np
 
-
-def top(v, frac, n=None):
-    ok = np.isfinite(v)
-    k = int(round(frac * (ok.sum() if n is None else n)))
-    out = np.zeros(len(v), bool)
-    out[np.argsort(-np.where(ok, v, -np.inf))[:k]] = True
-    return out
+from eta_common import top
 
 
 def main(paths):
