@@ -283,7 +283,15 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
          << " | see figure |\n";
     }
   }
-  md << "\n";
+  md << "\nAgreement, row by row: a value the paper bounds (eta, the claims \"> 0\") must be "
+        "beyond the bound and a range (the filling fraction) must hold it; \"slightly above "
+        "3\" is read as (3, 3.6); P(\\|Tr\\| > 100) must be within a factor 2 of 0.0073 (it "
+        "counts ~20 of ~2800 particles, a Poisson scatter of ~25% for one aggregate); "
+        "median/max within a factor 1.5 of 0.054 (the largest of ~1400 values sets it); the "
+        "reach within 25% of the paper's \"about 1/3\", read off its figure; an order must "
+        "hold as stated; the 1D exponent within 0.03 of -0.2. One aggregate per row; the "
+        "table of the realizations below gives each claim's 95% interval over independently "
+        "formed aggregates, the stricter test.\n\n";
   if (!why.empty()) {
     md << "Why the values that disagree do:\n\n";
     for (const std::string& w : why) md << "- " << w << "\n";
