@@ -90,6 +90,37 @@ TEST(Realizations, IntervalIsStudentT) {
   EXPECT_EQ(interval95({}).n, 0);
 }
 
+// The verdict column of the realizations' table: the interval against the
+// paper's bound, range or value, with "unresolved" when it straddles.
+TEST(Realizations, VerdictOfAnIntervalAgainstThePaper) {
+  auto in = [](double lo, double hi) {
+    Interval i;
+    i.n = 5;
+    i.lo = lo;
+    i.hi = hi;
+    i.mean = 0.5 * (lo + hi);
+    return i;
+  };
+  const PaperClaim above{ClaimKind::kAbove, 0.72}, below{ClaimKind::kBelow, 0.0022},
+      range{ClaimKind::kRange, 0.75, 0.79}, value{ClaimKind::kValue, 0.0073};
+  EXPECT_EQ(verdict(above, in(0.73, 0.80)), "yes");
+  EXPECT_EQ(verdict(above, in(0.643, 0.669)), "**no**");  // eta at u = 1000
+  EXPECT_EQ(verdict(above, in(0.70, 0.75)), "unresolved");
+  EXPECT_EQ(verdict(below, in(0.0016, 0.0048)), "unresolved");
+  EXPECT_EQ(verdict(below, in(0.001, 0.002)), "yes");
+  EXPECT_EQ(verdict(range, in(0.784, 0.788)), "yes");
+  EXPECT_EQ(verdict(range, in(0.807, 0.809)), "**no**");
+  EXPECT_EQ(verdict(range, in(0.78, 0.80)), "unresolved");
+  EXPECT_EQ(verdict(value, in(0.0020, 0.0053)), "**no**");
+  EXPECT_EQ(verdict(value, in(0.006, 0.008)), "yes");
+  // No claim, or no interval (one realization): nothing to judge.
+  EXPECT_EQ(verdict(PaperClaim{}, in(0, 1)), "-");
+  Interval one;
+  one.n = 1;
+  one.mean = 0.8;
+  EXPECT_EQ(verdict(above, one), "-");
+}
+
 // --realizations must be a whole number >= 1: refused before anything is
 // written (the output folder is not created).
 TEST(Realizations, BadCountsAreRefusedAndWriteNothing) {

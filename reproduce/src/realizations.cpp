@@ -232,6 +232,27 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
   return r;
 }
 
+std::string verdict(const PaperClaim& claim, const Interval& in) {
+  if (claim.kind == ClaimKind::kNone || in.n < 2 || !std::isfinite(in.lo) ||
+      !std::isfinite(in.hi)) {
+    return "-";
+  }
+  switch (claim.kind) {
+    case ClaimKind::kAbove:
+      return in.lo > claim.a ? "yes" : in.hi < claim.a ? "**no**" : "unresolved";
+    case ClaimKind::kBelow:
+      return in.hi < claim.a ? "yes" : in.lo > claim.a ? "**no**" : "unresolved";
+    case ClaimKind::kRange:
+      if (in.lo >= claim.a && in.hi <= claim.b) return "yes";
+      return in.hi < claim.a || in.lo > claim.b ? "**no**" : "unresolved";
+    case ClaimKind::kValue:
+      return in.lo <= claim.a && claim.a <= in.hi ? "yes" : "**no**";
+    case ClaimKind::kNone:
+      break;
+  }
+  return "-";
+}
+
 std::string realization_report(const std::vector<RealizationClaims>& runs,
                                const std::vector<std::string>& labels) {
   std::ostringstream md;
@@ -246,10 +267,21 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
         return s;
       }()
      << ". The cases the claims are measured on (a at u = 1, 10, 1000; b, c, d) run on each. "
-        "Intervals are mean +- t(0.975, K-1) s / sqrt(K)"
+        "Intervals are mean +- t(0.975, K-1) s / sqrt(K). Agrees (interval): yes when the "
+        "interval lies on the paper's side of its bound, inside its range or around its "
+        "value (a value the paper gives alone is tested as exact, stricter than the first "
+        "table's factors); no when it lies wholly on the other side, outside, or away from "
+        "it; unresolved when it straddles a bound or an edge"
      << (k < 2 ? " (one realization: no interval; `rubble reproduce --realizations 5`)" : "")
      << ".\n\n";
-  md << "| claim | paper | mean | 95% interval | per realization |\n|---|---|---|---|---|\n";
+  md << "| claim | paper | mean | 95% interval | agrees (interval) | per realization |\n"
+        "|---|---|---|---|---|---|\n";
+  // The paper's side of each row, for the verdict column (REPORT's first
+  // table reads the same words: "slightly above 3" as (3, 3.6), "about 1/3"
+  // as +-25%).
+  const PaperClaim none, above3{ClaimKind::kRange, 3.0, 3.6},
+      filling{ClaimKind::kRange, 0.75, 0.79}, above0{ClaimKind::kAbove, 0.0};
+  PaperClaim claim;  // of the next row; rows without one leave it kNone
   auto row = [&](const std::string& name, const std::string& paper, const char* f, auto&& get) {
     std::vector<double> v;
     for (const RealizationClaims& r : runs) v.push_back(get(r));
@@ -257,31 +289,44 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
     std::string each;
     for (double x : v) each += (each.empty() ? "" : ", ") + num(f, x);
     md << "| " << name << " | " << paper << " | " << num(f, in.mean) << " | "
-       << (in.n >= 2 ? "[" + num(f, in.lo) + ", " + num(f, in.hi) + "]" : "-") << " | " << each
-       << " |\n";
+       << (in.n >= 2 ? "[" + num(f, in.lo) + ", " + num(f, in.hi) + "]" : "-") << " | "
+       << verdict(claim, in) << " | " << each << " |\n";
+    claim = none;
   };
+  claim = above3;
   row("coordination Z (no rattlers)", "slightly above 3", "%.3f",
       [](const RealizationClaims& r) { return r.coordination; });
+  claim = above3;
   row("bulk coordination (network particles off the outer boundary)", "slightly above 3", "%.3f",
       [](const RealizationClaims& r) { return r.coordination_bulk; });
+  claim = filling;
   row("filling fraction (boundary polygon)", "0.75 - 0.79", "%.3f",
       [](const RealizationClaims& r) { return r.filling; });
+  claim = filling;
   row("filling fraction (convex hull of the disks)", "0.75 - 0.79", "%.3f",
       [](const RealizationClaims& r) { return r.filling_hull; });
+  claim = {ClaimKind::kBelow, 0.0022};
   row("overlapping quadrons (area fraction)", "< 0.0022", "%.4f",
       [](const RealizationClaims& r) { return r.overlapping_quadron_fraction; });
+  claim = {ClaimKind::kValue, 0.0073};
   row("P(\\|Tr(sigma0)\\| > 100)", "0.0073", "%.4f",
       [](const RealizationClaims& r) { return r.p_trace_above_100; });
+  claim = {ClaimKind::kValue, 0.054};
   row("median / max of \\|Tr(sigma0)\\|", "0.054", "%.4f",
       [](const RealizationClaims& r) { return r.median_over_max; });
+  claim = {ClaimKind::kAbove, 0.95};
   row("eta minimum, u_impact = 1", "> 0.95", "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1; });
+  claim = {ClaimKind::kAbove, 0.72};
   row("eta minimum, u_impact = 1000", "> 0.72", "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1000; });
+  claim = {ClaimKind::kAbove, 0.72};
   row("eta minimum, u_impact = 1000, frames with N(S2) >= 10% of its pre-impact count", "> 0.72",
       "%.3f", [](const RealizationClaims& r) { return r.eta_min_u1000_sampled; });
+  claim = {ClaimKind::kAbove, 0.95};
   row("eta minimum, u_impact = 1, S1 ranked over all N", "> 0.95", "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1_all_n; });
+  claim = {ClaimKind::kAbove, 0.72};
   row("eta minimum, u_impact = 1000, N(S2) >= 10%, S1 ranked over all N", "> 0.72", "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1000_sampled_all_n; });
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
@@ -290,6 +335,7 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
         [t](const RealizationClaims& r) { return r.chain_share[t]; });
     row("u = 10, tau " + tau + ": chance level, same distances", "-", "%.3f",
         [t](const RealizationClaims& r) { return r.chance_share[t]; });
+    claim = above0;
     row("u = 10, tau " + tau + ": movers on chains - chance", "> 0", "%.3f",
         [t](const RealizationClaims& r) { return r.chain_share[t] - r.chance_share[t]; });
   }
@@ -297,15 +343,18 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   // responded first and is at rest again still counts.
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
     const std::string tau = num("%.3g", kShareTaus[t]);
+    claim = above0;
     row("u = 10, tau " + tau + ": responders so far on chains - chance", "> 0", "%.3f",
         [t](const RealizationClaims& r) { return r.responder_share[t] - r.responder_chance[t]; });
   }
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
+    if (t == 2) claim = {ClaimKind::kRange, 0.25, 1.0 / 3 * 1.25};
     row("u = 10, tau " + num("%.3g", kShareTaus[t]) +
             ": reach (95th percentile distance reached / extent from the impact point)",
         t == 2 ? "about 1/3 of the cluster" : "-", "%.3f",
         [t](const RealizationClaims& r) { return r.reach[t]; });
   }
+  claim = above0;
   row("u = 10: response delay, non-chain - chain median at the same distance (t0)",
       "> 0 (non-chain particles respond with a delay)", "%.2e",
       [](const RealizationClaims& r) { return r.response_delay; });
@@ -320,6 +369,7 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   for (const auto& pair : pairs) {
     // Named copies: clang before 16 cannot capture structured bindings.
     const std::size_t hi = pair.first, lo = pair.second;
+    claim = above0;
     row(std::string("rise slope ") + names[hi] + " - " + names[lo], "> 0", "%.2f",
         [hi, lo](const RealizationClaims& r) { return r.rise_slope[hi] - r.rise_slope[lo]; });
   }
@@ -327,6 +377,7 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   // the aggregate farther off than the interior point of b, c, d).
   for (const auto& pair : pairs) {
     const std::size_t hi = pair.first, lo = pair.second;
+    claim = above0;
     row(std::string("rise slope over D's ceiling, ") + names[hi] + " - " + names[lo], "> 0", "%.2f",
         [hi, lo](const RealizationClaims& r) {
           return r.rise_slope_over_ceiling[hi] - r.rise_slope_over_ceiling[lo];
@@ -346,9 +397,10 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
             std::to_string(paper_sector(r.c_late_sector)) + ")";
   }
   md << "| case c: sector with the largest D at tau 2.5e-4, ours (paper's numbering) | 5 | - | - | "
+        "- | "
      << early << " |\n";
   md << "| case c: sector with the largest D at the end, ours (paper's numbering) | 4, then 3 | - "
-        "| - | "
+        "| - | - | "
      << late << " |\n";
   md << "\nOur sectors count anticlockwise from the kick (sector 1 = [0, 45) degrees); the "
         "paper's are fixed in its figure, with the chain of case c in its sector 5 and sectors "

@@ -126,6 +126,19 @@ struct Interval {
 };
 Interval interval95(const std::vector<double>& values);
 
+// What the paper says of a quantity, for judging an interval against it:
+// above or below a bound a, inside the range [a, b], or the value a.
+enum class ClaimKind { kNone, kAbove, kBelow, kRange, kValue };
+struct PaperClaim {
+  ClaimKind kind = ClaimKind::kNone;
+  double a = 0, b = 0;
+};
+// "yes" when the 95% interval lies on the paper's side of its bound, inside
+// its range or around its value; "no" when it lies wholly on the other side,
+// outside the range or away from the value; "unresolved" when it straddles
+// the bound or an edge of the range; "-" with no claim or no interval.
+std::string verdict(const PaperClaim& claim, const Interval& in);
+
 // The paper's claims measured on one realization (NaN: not measured).
 inline constexpr std::array<double, 3> kShareTaus = {2.65e-4, 1.59e-3, 2.92e-3};
 struct RealizationClaims {
