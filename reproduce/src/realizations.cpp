@@ -291,7 +291,9 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
     md << "| " << name << " | " << paper << " | " << num(f, in.mean) << " | "
        << (in.n >= 2 ? "[" + num(f, in.lo) + ", " + num(f, in.hi) + "]" : "-") << " | "
        << verdict(claim, in) << " | " << each << " |\n";
+    const std::string said = verdict(claim, in);
     claim = none;
+    return said;
   };
   claim = above3;
   row("coordination Z (no rattlers)", "slightly above 3", "%.3f",
@@ -309,8 +311,9 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   row("overlapping quadrons (area fraction)", "< 0.0022", "%.4f",
       [](const RealizationClaims& r) { return r.overlapping_quadron_fraction; });
   claim = {ClaimKind::kValue, 0.0073};
-  row("P(\\|Tr(sigma0)\\| > 100)", "0.0073", "%.4f",
-      [](const RealizationClaims& r) { return r.p_trace_above_100; });
+  const std::string p_trace_verdict =
+      row("P(\\|Tr(sigma0)\\| > 100)", "0.0073", "%.4f",
+          [](const RealizationClaims& r) { return r.p_trace_above_100; });
   claim = {ClaimKind::kValue, 0.054};
   row("median / max of \\|Tr(sigma0)\\|", "0.054", "%.4f",
       [](const RealizationClaims& r) { return r.median_over_max; });
@@ -405,6 +408,21 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   md << "\nOur sectors count anticlockwise from the kick (sector 1 = [0, 45) degrees); the "
         "paper's are fixed in its figure, with the chain of case c in its sector 5 and sectors "
         "1, 7, 8 opposite the kick, i.e. ours + 3 (mod 8).\n\n";
+  if (p_trace_verdict == "**no**") {
+    // The first table judges one aggregate within a factor 2; over the
+    // realizations the paper's value falls outside the interval.
+    double lo = INFINITY, hi = -INFINITY;
+    for (const RealizationClaims& r : runs) {
+      lo = std::min(lo, r.p_trace_above_100);
+      hi = std::max(hi, r.p_trace_above_100);
+    }
+    md << "P(\\|Tr\\| > 100) reads no over the realizations (" << num("%.4f", lo) << "-"
+       << num("%.4f", hi)
+       << ", the paper 0.0073) though one aggregate is within the first table's factor 2: the "
+          "share above an absolute level follows the breadth of the \\|Tr\\| distribution, "
+          "as median/max does (its reason in the first table); the earlier loose packing "
+          "(Z 2.76) had 0.0076 (bench/results/formation-2026-12-19.md).\n\n";
+  }
   return md.str();
 }
 
