@@ -158,7 +158,8 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
             num("%.3f", eta_minimum(u1000, 0.1, true)) + " against " +
             num("%.3f", eta_minimum(u1000, 0.1)) +
             " on this aggregate over the frames where S2 keeps >= 10% (over the realizations: "
-            "their table); the rest is not identified." +
+            "their table); the rest is the weaker chain bias of the stressed set below u_th, which "
+            "none of these controls strengthens." +
             small);
   }
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
