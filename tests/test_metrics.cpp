@@ -459,6 +459,19 @@ TEST(Propagation, EtaWithS1RankedOverTheNetworkOrOverAllParticles) {
   EXPECT_EQ(m.eta_count, 3);
   EXPECT_DOUBLE_EQ(m.eta, 1.0 / 3.0);        // {0}
   EXPECT_DOUBLE_EQ(m.eta_all_n, 2.0 / 3.0);  // {0, 3}
+  EXPECT_EQ(m.eta_reached_count, 0);         // nothing has moved
+  // Next frame: particle 1 takes 0's shear (S2 = {1, 3, 5}) and 1 and 3
+  // move above u_th (u = 1 > 0.04), as does the impacted 0, which never
+  // counts as reached. Of S2 the reached are {1, 3}, of those in S1 {1}.
+  const double s12_next[9] = {1, 50, 1, 48, 1, 45, 1, 1, NAN};
+  for (int k = 0; k < 9; ++k) stress[4 * k + 1] = s12_next[k];
+  const std::vector<double> vy = speeds({1, 1, 0, 1, 0, 0, 0, 0, 0}, c.units.v0);
+  rubble::PropagationFrame g = frame_at(c, 110, zero, vy);
+  g.stress = stress;
+  const rubble::FrameMetrics n = an.add_frame(g);
+  EXPECT_EQ(n.eta_count, 3);
+  EXPECT_EQ(n.eta_reached_count, 2);
+  EXPECT_EQ(n.eta_reached_s1, 1);
 }
 
 TEST(Propagation, SectorsAnticlockwiseFromImpactDirection) {

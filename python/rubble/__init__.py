@@ -67,9 +67,11 @@ def analyze(record, out=None, *, alpha=0.01, u_threshold=0.0, chain_fraction=0.5
     of the JSON object, plus "structure" (area, stress, trace, chain, rattler,
     coordination, histogram_edges, histogram_density: numpy arrays of frame 0)
     and, for records with more than one frame, "propagation" (step, tau, D,
-    D_sector (F, 8), u_w, eta, eta_all_n, eta_count, sliding, rolling, scattered,
-    moving_chain, moving_chain_chance, responded, responded_chain,
-    responded_chain_chance, reach per frame; response_tau per particle). With `out` the
+    D_sector (F, 8), moving, u_w, eta, eta_all_n, eta_count, sliding, rolling,
+    failures_chain_pair, zero_coordination, scattered, moving_chain,
+    moving_chain_chance, responded, responded_chain, responded_chain_chance,
+    reach, eta_reached_count, eta_reached_s1 per frame: the columns of
+    propagation.csv; response_tau per particle). With `out` the
     command's files (CSV, summary.json, analysis.h5) are kept there; without,
     they are written to a temporary folder and removed.
     """

@@ -136,6 +136,9 @@ def test_analyze_matches_the_command(recorded, tmp_path):
     for eta in (prop["eta"], prop["eta_all_n"]):
         np.testing.assert_allclose(eta * n2, np.round(eta * n2), atol=1e-9)
     assert np.all(prop["eta_all_n"] >= prop["eta"])
+    # The reached part of S2 is part of S2 and of the reached particles.
+    assert np.all(prop["eta_reached_s1"] <= prop["eta_reached_count"])
+    assert np.all(prop["eta_reached_count"] <= np.minimum(n2, prop["responded"]))
 
 
 def test_analyze_keeps_files_when_asked(recorded, tmp_path):

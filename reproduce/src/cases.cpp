@@ -187,13 +187,8 @@ CaseResult run_case(const CaseSpec& spec, const CaseOptions& options) {
   res.radius_of_gyration = a.radius_of_gyration;
   res.u_threshold = a.summary.u_threshold;
   res.impact_particle = a.impact.particle;
-  {
-    double sum = 0;
-    for (double m : a.statics.mass) sum += m;
-    const double m_bar = sum / static_cast<double>(a.statics.mass.size());
-    res.impact_mass_over_mean = a.statics.mass[static_cast<std::size_t>(a.impact.particle)] / m_bar;
-    res.impact_momentum = res.impact_mass_over_mean * a.impact.u_impact;
-  }
+  res.impact_mass_over_mean =
+      a.statics.mass[static_cast<std::size_t>(a.impact.particle)] / a.units.m_bar;
   res.impact_dir[0] = a.impact.direction[0];
   res.impact_dir[1] = a.impact.direction[1];
   res.impact_x = a.impact_x;

@@ -130,17 +130,31 @@ const CaseResult* find_ran(const std::vector<CaseResult>& cases, const std::stri
   return nullptr;
 }
 
-// Minimum of eta after the impact (NaN if none or no case).
-double eta_minimum(const CaseResult* c, double min_s2_fraction, bool all_n) {
-  if (!c || c->metrics.empty()) return NAN;
+const FrameMetrics* eta_minimum_frame(const CaseResult* c, double min_s2_fraction, bool all_n) {
+  if (!c || c->metrics.empty()) return nullptr;
   const double min_count = min_s2_fraction * c->metrics.front().eta_count;
-  double m = NAN;
+  const FrameMetrics* best = nullptr;
   for (const FrameMetrics& f : c->metrics) {
     const double eta = all_n ? f.eta_all_n : f.eta;
     if (f.tau <= 0 || std::isnan(eta) || f.eta_count < min_count) continue;
-    m = std::isnan(m) ? eta : std::min(m, eta);
+    if (!best || eta < (all_n ? best->eta_all_n : best->eta)) best = &f;
   }
-  return m;
+  return best;
+}
+
+double eta_minimum(const CaseResult* c, double min_s2_fraction, bool all_n) {
+  const FrameMetrics* f = eta_minimum_frame(c, min_s2_fraction, all_n);
+  return f ? (all_n ? f->eta_all_n : f->eta) : NAN;
+}
+
+EtaSplit eta_split(const FrameMetrics& f) {
+  EtaSplit e;
+  const int n2 = f.eta_count, reached = f.eta_reached_count;
+  const int n12 = static_cast<int>(std::lround(f.eta * n2));
+  if (n2 > 0) e.unreached_share = static_cast<double>(n2 - reached) / n2;
+  if (reached > 0) e.eta_reached = static_cast<double>(f.eta_reached_s1) / reached;
+  if (n2 > reached) e.eta_unreached = static_cast<double>(n12 - f.eta_reached_s1) / (n2 - reached);
+  return e;
 }
 
 Interval interval95(const std::vector<double>& values) {
@@ -191,6 +205,9 @@ RealizationClaims realization_claims(const std::vector<CaseResult>& cases, doubl
   r.eta_min_u1 = eta_minimum(find_ran(cases, "bidisp_u1"));
   r.eta_min_u1000 = eta_minimum(find_ran(cases, "bidisp_u1000"));
   r.eta_min_u1000_sampled = eta_minimum(find_ran(cases, "bidisp_u1000"), 0.1);
+  if (const FrameMetrics* f = eta_minimum_frame(find_ran(cases, "bidisp_u1000"), 0.1)) {
+    r.eta_u1000_split = eta_split(*f);
+  }
   r.eta_min_u1_all_n = eta_minimum(find_ran(cases, "bidisp_u1"), 0, true);
   r.eta_min_u1000_sampled_all_n = eta_minimum(find_ran(cases, "bidisp_u1000"), 0.1, true);
   if (const CaseResult* u10 = find_ran(cases, "bidisp_u10")) {
@@ -281,89 +298,84 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   // as +-25%).
   const PaperClaim none, above3{ClaimKind::kRange, 3.0, 3.6},
       filling{ClaimKind::kRange, 0.75, 0.79}, above0{ClaimKind::kAbove, 0.0};
-  PaperClaim claim;  // of the next row; rows without one leave it kNone
-  auto row = [&](const std::string& name, const std::string& paper, const char* f, auto&& get) {
+  auto row = [&](const std::string& name, const std::string& paper, const PaperClaim& claim,
+                 const char* f, auto&& get) {
     std::vector<double> v;
     for (const RealizationClaims& r : runs) v.push_back(get(r));
     const Interval in = interval95(v);
     std::string each;
     for (double x : v) each += (each.empty() ? "" : ", ") + num(f, x);
-    md << "| " << name << " | " << paper << " | " << num(f, in.mean) << " | "
-       << (in.n >= 2 ? "[" + num(f, in.lo) + ", " + num(f, in.hi) + "]" : "-") << " | "
-       << verdict(claim, in) << " | " << each << " |\n";
     const std::string said = verdict(claim, in);
-    claim = none;
+    md << "| " << name << " | " << paper << " | " << num(f, in.mean) << " | "
+       << (in.n >= 2 ? "[" + num(f, in.lo) + ", " + num(f, in.hi) + "]" : "-") << " | " << said
+       << " | " << each << " |\n";
     return said;
   };
-  claim = above3;
-  row("coordination Z (no rattlers)", "slightly above 3", "%.3f",
+  row("coordination Z (no rattlers)", "slightly above 3", above3, "%.3f",
       [](const RealizationClaims& r) { return r.coordination; });
-  claim = above3;
-  row("bulk coordination (network particles off the outer boundary)", "slightly above 3", "%.3f",
-      [](const RealizationClaims& r) { return r.coordination_bulk; });
-  claim = filling;
-  row("filling fraction (boundary polygon)", "0.75 - 0.79", "%.3f",
+  row("bulk coordination (network particles off the outer boundary)", "slightly above 3", above3,
+      "%.3f", [](const RealizationClaims& r) { return r.coordination_bulk; });
+  row("filling fraction (boundary polygon)", "0.75 - 0.79", filling, "%.3f",
       [](const RealizationClaims& r) { return r.filling; });
-  claim = filling;
-  row("filling fraction (convex hull of the disks)", "0.75 - 0.79", "%.3f",
+  row("filling fraction (convex hull of the disks)", "0.75 - 0.79", filling, "%.3f",
       [](const RealizationClaims& r) { return r.filling_hull; });
-  claim = {ClaimKind::kBelow, 0.0022};
-  row("overlapping quadrons (area fraction)", "< 0.0022", "%.4f",
+  row("overlapping quadrons (area fraction)", "< 0.0022", {ClaimKind::kBelow, 0.0022}, "%.4f",
       [](const RealizationClaims& r) { return r.overlapping_quadron_fraction; });
-  claim = {ClaimKind::kValue, 0.0073};
   const std::string p_trace_verdict =
-      row("P(\\|Tr(sigma0)\\| > 100)", "0.0073", "%.4f",
+      row("P(\\|Tr(sigma0)\\| > 100)", "0.0073", {ClaimKind::kValue, 0.0073}, "%.4f",
           [](const RealizationClaims& r) { return r.p_trace_above_100; });
-  claim = {ClaimKind::kValue, 0.054};
-  row("median / max of \\|Tr(sigma0)\\|", "0.054", "%.4f",
+  row("median / max of \\|Tr(sigma0)\\|", "0.054", {ClaimKind::kValue, 0.054}, "%.4f",
       [](const RealizationClaims& r) { return r.median_over_max; });
-  claim = {ClaimKind::kAbove, 0.95};
-  row("eta minimum, u_impact = 1", "> 0.95", "%.3f",
+  row("eta minimum, u_impact = 1", "> 0.95", {ClaimKind::kAbove, 0.95}, "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1; });
-  claim = {ClaimKind::kAbove, 0.72};
-  row("eta minimum, u_impact = 1000", "> 0.72", "%.3f",
+  row("eta minimum, u_impact = 1000", "> 0.72", {ClaimKind::kAbove, 0.72}, "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1000; });
-  claim = {ClaimKind::kAbove, 0.72};
   row("eta minimum, u_impact = 1000, frames with N(S2) >= 10% of its pre-impact count", "> 0.72",
-      "%.3f", [](const RealizationClaims& r) { return r.eta_min_u1000_sampled; });
-  claim = {ClaimKind::kAbove, 0.95};
-  row("eta minimum, u_impact = 1, S1 ranked over all N", "> 0.95", "%.3f",
-      [](const RealizationClaims& r) { return r.eta_min_u1_all_n; });
-  claim = {ClaimKind::kAbove, 0.72};
-  row("eta minimum, u_impact = 1000, N(S2) >= 10%, S1 ranked over all N", "> 0.72", "%.3f",
+      {ClaimKind::kAbove, 0.72}, "%.3f",
+      [](const RealizationClaims& r) { return r.eta_min_u1000_sampled; });
+  // Who makes that minimum: S2 split into the particles the response has
+  // reached (faster than u_th at this frame or before) and the rest.
+  row("u = 1000, frame of that minimum: share of S2 not reached by the response", "-", none, "%.3f",
+      [](const RealizationClaims& r) { return r.eta_u1000_split.unreached_share; });
+  row("u = 1000, frame of that minimum: eta of the part of S2 not reached", "-", none, "%.3f",
+      [](const RealizationClaims& r) { return r.eta_u1000_split.eta_unreached; });
+  row("u = 1000, frame of that minimum: eta of the part of S2 reached", "-", none, "%.3f",
+      [](const RealizationClaims& r) { return r.eta_u1000_split.eta_reached; });
+  row("eta minimum, u_impact = 1, S1 ranked over all N", "> 0.95", {ClaimKind::kAbove, 0.95},
+      "%.3f", [](const RealizationClaims& r) { return r.eta_min_u1_all_n; });
+  row("eta minimum, u_impact = 1000, N(S2) >= 10%, S1 ranked over all N", "> 0.72",
+      {ClaimKind::kAbove, 0.72}, "%.3f",
       [](const RealizationClaims& r) { return r.eta_min_u1000_sampled_all_n; });
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
     const std::string tau = num("%.3g", kShareTaus[t]);
-    row("u = 10, tau " + tau + ": movers on chains", "the response rides the chains", "%.3f",
+    row("u = 10, tau " + tau + ": movers on chains", "the response rides the chains", none, "%.3f",
         [t](const RealizationClaims& r) { return r.chain_share[t]; });
-    row("u = 10, tau " + tau + ": chance level, same distances", "-", "%.3f",
+    row("u = 10, tau " + tau + ": chance level, same distances", "-", none, "%.3f",
         [t](const RealizationClaims& r) { return r.chance_share[t]; });
-    claim = above0;
-    row("u = 10, tau " + tau + ": movers on chains - chance", "> 0", "%.3f",
+    row("u = 10, tau " + tau + ": movers on chains - chance", "> 0", above0, "%.3f",
         [t](const RealizationClaims& r) { return r.chain_share[t] - r.chance_share[t]; });
   }
   // Who the response reached, not who still moves: a chain particle that
   // responded first and is at rest again still counts.
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
     const std::string tau = num("%.3g", kShareTaus[t]);
-    claim = above0;
-    row("u = 10, tau " + tau + ": responders so far on chains - chance", "> 0", "%.3f",
+    row("u = 10, tau " + tau + ": responders so far on chains - chance", "> 0", above0, "%.3f",
         [t](const RealizationClaims& r) { return r.responder_share[t] - r.responder_chance[t]; });
   }
   for (std::size_t t = 0; t < kShareTaus.size(); ++t) {
-    if (t == 2) claim = {ClaimKind::kRange, 0.25, 1.0 / 3 * 1.25};
+    // "about 1/3" at the paper's frame, read as +-25% (as the first table).
+    const PaperClaim third{ClaimKind::kRange, 0.25, 1.0 / 3 * 1.25};
     row("u = 10, tau " + num("%.3g", kShareTaus[t]) +
             ": reach (95th percentile distance reached / extent from the impact point)",
-        t == 2 ? "about 1/3 of the cluster" : "-", "%.3f",
+        t == 2 ? "about 1/3 of the cluster" : "-", t == 2 ? third : none, "%.3f",
         [t](const RealizationClaims& r) { return r.reach[t]; });
   }
-  claim = above0;
   row("u = 10: response delay, non-chain - chain median at the same distance (t0)",
-      "> 0 (non-chain particles respond with a delay)", "%.2e",
+      "> 0 (non-chain particles respond with a delay)", above0, "%.2e",
       [](const RealizationClaims& r) { return r.response_delay; });
   static const char* names[] = {"a", "b", "c", "d"};
   for (std::size_t c = 0; c < 4; ++c) {
-    row(std::string("rise slope D(2e-3)/2e-3, ") + names[c], "b > c > a > d", "%.2f",
+    row(std::string("rise slope D(2e-3)/2e-3, ") + names[c], "b > c > a > d", none, "%.2f",
         [c](const RealizationClaims& r) { return r.rise_slope[c]; });
   }
   // The ordering as pairwise differences: each of b > c, c > a, a > d holds
@@ -372,17 +384,15 @@ std::string realization_report(const std::vector<RealizationClaims>& runs,
   for (const auto& pair : pairs) {
     // Named copies: clang before 16 cannot capture structured bindings.
     const std::size_t hi = pair.first, lo = pair.second;
-    claim = above0;
-    row(std::string("rise slope ") + names[hi] + " - " + names[lo], "> 0", "%.2f",
+    row(std::string("rise slope ") + names[hi] + " - " + names[lo], "> 0", above0, "%.2f",
         [hi, lo](const RealizationClaims& r) { return r.rise_slope[hi] - r.rise_slope[lo]; });
   }
   // The same with each D over its own ceiling (the surface point of a sees
   // the aggregate farther off than the interior point of b, c, d).
   for (const auto& pair : pairs) {
     const std::size_t hi = pair.first, lo = pair.second;
-    claim = above0;
-    row(std::string("rise slope over D's ceiling, ") + names[hi] + " - " + names[lo], "> 0", "%.2f",
-        [hi, lo](const RealizationClaims& r) {
+    row(std::string("rise slope over D's ceiling, ") + names[hi] + " - " + names[lo], "> 0", above0,
+        "%.2f", [hi, lo](const RealizationClaims& r) {
           return r.rise_slope_over_ceiling[hi] - r.rise_slope_over_ceiling[lo];
         });
   }

@@ -130,16 +130,26 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
   }
   if (u1000) {
     const double e = eta_minimum(u1000);
+    // Who makes the minimum (S2 >= 10%), measured on this aggregate.
+    std::string split_text = "S2 could not be split (no such frame)";
+    if (const FrameMetrics* f = eta_minimum_frame(u1000, 0.1)) {
+      const EtaSplit sp = eta_split(*f);
+      split_text = num("%.0f%%", 100 * sp.unreached_share) +
+                   " of S2 are particles the response has not reached (slower than u_th), "
+                   "with eta " +
+                   num("%.3f", sp.eta_unreached) + "; the reached ones have " +
+                   num("%.3f", sp.eta_reached);
+    }
     row("eta minimum, u_impact = 1000", "> 72%", num("%.0f%%", 100 * e), e > 0.72,
-        std::string(
-            "measured: on two of the five realizations the minimum falls in the last "
-            "frames, where ~82% of the particles have lost every contact and S2 holds "
-            "4-5 particles (eta 0.25, 0.40); over the frames where S2 keeps >= 10% of "
-            "its pre-impact count the minimum is 0.65-0.67 on all five (realizations "
-            "table), at tau 1.1e-3-1.7e-3. There 82-100% of S2 are particles the response "
-            "has not reached (slower than u_th = 10, most at 1-10), with eta 0.63-0.65 "
-            "against 0.47-0.56 by chance at the same distances; the reached ones have "
-            "0.67-0.89 (bench/controls/ctl_eta_zone.py). That remaining gap is not the step "
+        std::string("measured: on two of the five realizations the minimum falls in the last "
+                    "frames, where ~82% of the particles have lost every contact and S2 holds "
+                    "4-5 particles (eta 0.25, 0.40); over the frames where S2 keeps >= 10% of "
+                    "its pre-impact count the minimum is 0.65-0.67 on all five (realizations "
+                    "table), at tau 1.1e-3-1.7e-3. There ") +
+            split_text +
+            " (the realizations table: the same split on each); at the same distances chance "
+            "gives that part 0.47-0.56 (bench/controls/ctl_eta_zone.py, five realizations). "
+            "That remaining gap is not the step "
             "(half dt: eta within 0.008 up to tau 2e-3, minimum 0.658 against 0.660; the "
             "paper's dt = 2.66e-6 t0, 5.5x ours: within 0.007), not the "
             "frame or the component of the shear (turned axes, frame-free, \\|s12\\| "
@@ -154,7 +164,7 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
             "at polar angles 0, 90, 180 and 270 degrees on each realization: 0.599-0.680, none "
             "above 0.72; over all N 0.646-0.705). Part of it is which particles S1 ranks, "
             "which the paper does not say: over all N (particles without contacts at the "
-            "bottom) instead of the network, ") +
+            "bottom) instead of the network, " +
             num("%.3f", eta_minimum(u1000, 0.1, true)) + " against " +
             num("%.3f", eta_minimum(u1000, 0.1)) +
             " on this aggregate over the frames where S2 keeps >= 10% (over the realizations: "
@@ -322,9 +332,9 @@ void write_report(const ReproductionOptions& opt, const std::vector<CaseResult>&
     md << "| " << c.spec.key << " | " << fs::path(c.aggregate).filename().string() << " | ";
     if (c.ran) {
       md << c.particles << " | " << num("%.3g", c.impact_mass_over_mean) << " | "
-         << num("%.4g", c.impact_momentum) << " | " << c.steps << " | "
-         << num("%.3g", c.plan.dt / c.units.t0) << " | " << num("%.1f", c.wall_seconds) << " | "
-         << c.note << " |\n";
+         << num("%.4g", c.impact_mass_over_mean * c.plan.impact.u_impact) << " | " << c.steps
+         << " | " << num("%.3g", c.plan.dt / c.units.t0) << " | " << num("%.1f", c.wall_seconds)
+         << " | " << c.note << " |\n";
     } else {
       md << "- | - | - | - | - | - | skipped: " << c.skipped << " |\n";
     }

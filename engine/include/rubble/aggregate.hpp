@@ -100,8 +100,10 @@ struct ImpactPlan {
   std::string description;       // one line for people
 };
 
-// Resolves target and direction (see scenarios/README.md "[impact]").
-// Throws rubble::Error when no particle matches.
+// Resolves target and direction (see scenarios/README.md "[impact]") on
+// `world`, whose units (compute_units) give v0 for u_impact and the mean
+// particle mass for mass_over_mean. Throws rubble::Error when no particle
+// matches.
 ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& units);
 
 // The unit vector along the local force chain through particle p: the most

@@ -378,6 +378,10 @@ struct FrameMetrics {
   // N(S2): how many particles eta rests on. Late in a disruptive impact few
   // particles keep a stress, and eta becomes the share of a handful.
   int eta_count = 0;
+  // Of S2, the particles the response has reached (responded_*, this frame
+  // or earlier), and how many of those are in S1: eta's minimum in a violent
+  // impact is set by the other part, stressed but not (yet) faster than u_th.
+  int eta_reached_count = 0, eta_reached_s1 = 0;
   // Contact measures; -1 when the frame carries no contacts. Failures are
   // flags set now but not on the same pair before the impact (with
   // PropagationSetup::pre_contacts; without it, every flag set now).

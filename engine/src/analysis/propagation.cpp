@@ -292,13 +292,20 @@ const FrameMetrics& PropagationAnalyzer::add_frame(const PropagationFrame& frame
       shear_[p] = (std::isnan(a) || std::isnan(b)) ? kNaN : std::max(a, b);
     }
     top_fraction(shear_, options_.s2_fraction, s2_, scratch_);
-    int n2 = 0, n12 = 0, n12_all = 0;
+    int n2 = 0, n12 = 0, n12_all = 0, n2_reached = 0, n12_reached = 0;
     for (std::size_t p = 0; p < n_; ++p) {
       n2 += s2_[p];
       n12 += (s2_[p] && s1_[p]) ? 1 : 0;
       n12_all += (s2_[p] && s1_all_n_[p]) ? 1 : 0;
+      // Reached: a finite first response (the impacted particle's is NaN).
+      if (s2_[p] && std::isfinite(response_tau_[p])) {
+        ++n2_reached;
+        n12_reached += s1_[p];
+      }
     }
     f.eta_count = n2;
+    f.eta_reached_count = n2_reached;
+    f.eta_reached_s1 = n12_reached;
     if (n2 > 0) {
       f.eta = static_cast<double>(n12) / n2;
       f.eta_all_n = static_cast<double>(n12_all) / n2;

@@ -70,6 +70,37 @@ class H5Out {
   std::vector<h5::Id> groups_;
 };
 
+// The per-frame scalars of the propagation, in the order of propagation.csv
+// after D_s1..D_s8 (new columns go at the end, so existing positions stay);
+// analysis.h5 /analysis/propagation has one dataset of each, by this name.
+struct FrameColumn {
+  const char* name;
+  bool integer;  // int32 in analysis.h5, %d in the CSV (else float64, %.10g)
+  double (*get)(const FrameMetrics&);
+};
+constexpr FrameColumn kFrameColumns[] = {
+    {"moving", true, [](const FrameMetrics& m) { return double(m.moving); }},
+    {"u_w", false, [](const FrameMetrics& m) { return m.u_w; }},
+    {"eta", false, [](const FrameMetrics& m) { return m.eta; }},
+    {"sliding", true, [](const FrameMetrics& m) { return double(m.sliding); }},
+    {"rolling", true, [](const FrameMetrics& m) { return double(m.rolling); }},
+    {"failures_chain_pair", true,
+     [](const FrameMetrics& m) { return double(m.failures_chain_pair); }},
+    {"zero_coordination", true, [](const FrameMetrics& m) { return double(m.zero_coordination); }},
+    {"scattered", true, [](const FrameMetrics& m) { return double(m.scattered.size()); }},
+    {"eta_count", true, [](const FrameMetrics& m) { return double(m.eta_count); }},
+    {"moving_chain", true, [](const FrameMetrics& m) { return double(m.moving_chain); }},
+    {"moving_chain_chance", false, [](const FrameMetrics& m) { return m.moving_chain_chance; }},
+    {"responded", true, [](const FrameMetrics& m) { return double(m.responded_response); }},
+    {"responded_chain", true, [](const FrameMetrics& m) { return double(m.responded_chain); }},
+    {"responded_chain_chance", false,
+     [](const FrameMetrics& m) { return m.responded_chain_chance; }},
+    {"reach", false, [](const FrameMetrics& m) { return m.reach; }},
+    {"eta_all_n", false, [](const FrameMetrics& m) { return m.eta_all_n; }},
+    {"eta_reached_count", true, [](const FrameMetrics& m) { return double(m.eta_reached_count); }},
+    {"eta_reached_s1", true, [](const FrameMetrics& m) { return double(m.eta_reached_s1); }},
+};
+
 // A number for JSON: NaN and infinities are null.
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
@@ -164,10 +195,9 @@ void write_structure_h5(const RecordAnalysis& a, H5Out& h5) {
 }
 
 void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
-  Csv prop(out / "propagation.csv",
-           "frame,step,tau,D,D_s1,D_s2,D_s3,D_s4,D_s5,D_s6,D_s7,D_s8,moving,u_w,eta,sliding,"
-           "rolling,failures_chain_pair,zero_coordination,scattered,eta_count,moving_chain,"
-           "moving_chain_chance,responded,responded_chain,responded_chain_chance,reach,eta_all_n");
+  std::string header = "frame,step,tau,D,D_s1,D_s2,D_s3,D_s4,D_s5,D_s6,D_s7,D_s8";
+  for (const FrameColumn& c : kFrameColumns) header += std::string(",") + c.name;
+  Csv prop(out / "propagation.csv", header.c_str());
   Csv fail(out / "failures.csv", "frame,step,tau,i,j,x_m,y_m,sliding,rolling,chain_pair");
   Csv scat(out / "scattered.csv", "frame,step,tau,particle,x_m,y_m");
   Csv speed(out / "chain_speeds.csv",
@@ -179,12 +209,14 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
     const auto step = static_cast<long long>(m.step);
     std::fprintf(prop.file(), "%d,%lld,%.10g,%.10g", frame, step, m.tau, m.D);
     for (double d : m.D_sector) std::fprintf(prop.file(), ",%.10g", d);
-    std::fprintf(prop.file(), ",%d,%.10g,%.10g,%d,%d,%d,%d,%zu,%d", m.moving, m.u_w, m.eta,
-                 m.sliding, m.rolling, m.failures_chain_pair, m.zero_coordination,
-                 m.scattered.size(), m.eta_count);
-    std::fprintf(prop.file(), ",%d,%.10g,%d,%d,%.10g,%.10g,%.10g\n", m.moving_chain,
-                 m.moving_chain_chance, m.responded_response, m.responded_chain,
-                 m.responded_chain_chance, m.reach, m.eta_all_n);
+    for (const FrameColumn& c : kFrameColumns) {
+      if (c.integer) {
+        std::fprintf(prop.file(), ",%lld", static_cast<long long>(c.get(m)));
+      } else {
+        std::fprintf(prop.file(), ",%.10g", c.get(m));
+      }
+    }
+    std::fputc('\n', prop.file());
     for (const FailureEvent& e : m.failures) {
       std::fprintf(fail.file(), "%d,%lld,%.10g,%d,%d,%.10g,%.10g,%d,%d,%d\n", frame, step, m.tau,
                    e.i, e.j, e.x, e.y, (e.flags & kSliding) ? 1 : 0, (e.flags & kRolling) ? 1 : 0,
@@ -209,46 +241,32 @@ void write_propagation_csv(const RecordAnalysis& a, const fs::path& out) {
 }
 
 void write_propagation_h5(const RecordAnalysis& a, H5Out& h5) {
-  std::vector<double> tau, D, Dsec, uw, eta, eta_all_n, chain_chance, responded_chance, reach;
-  std::vector<std::int32_t> step, sliding, rolling, scattered, moving_chain, responded,
-      responded_chain, eta_count;
+  std::vector<double> tau, D, Dsec;
+  std::vector<std::int32_t> step;
   for (const FrameMetrics& m : a.frames) {
     step.push_back(static_cast<std::int32_t>(m.step));
     tau.push_back(m.tau);
     D.push_back(m.D);
     Dsec.insert(Dsec.end(), m.D_sector.begin(), m.D_sector.end());
-    uw.push_back(m.u_w);
-    eta.push_back(m.eta);
-    eta_all_n.push_back(m.eta_all_n);
-    eta_count.push_back(m.eta_count);
-    sliding.push_back(m.sliding);
-    rolling.push_back(m.rolling);
-    scattered.push_back(static_cast<std::int32_t>(m.scattered.size()));
-    moving_chain.push_back(m.moving_chain);
-    chain_chance.push_back(m.moving_chain_chance);
-    responded.push_back(m.responded_response);
-    responded_chain.push_back(m.responded_chain);
-    responded_chance.push_back(m.responded_chain_chance);
-    reach.push_back(m.reach);
   }
   const hid_t gp = h5.group("/analysis/propagation");
   h5.ints(gp, "step", step);
   h5.doubles(gp, "tau", tau);
   h5.doubles(gp, "D", D);
   h5.doubles(gp, "D_sector", Dsec, 8);
-  h5.doubles(gp, "u_w", uw);
-  h5.doubles(gp, "eta", eta);
-  h5.doubles(gp, "eta_all_n", eta_all_n);
-  h5.ints(gp, "eta_count", eta_count);
-  h5.ints(gp, "sliding", sliding);
-  h5.ints(gp, "rolling", rolling);
-  h5.ints(gp, "scattered", scattered);
-  h5.ints(gp, "moving_chain", moving_chain);
-  h5.doubles(gp, "moving_chain_chance", chain_chance);
-  h5.ints(gp, "responded", responded);
-  h5.ints(gp, "responded_chain", responded_chain);
-  h5.doubles(gp, "responded_chain_chance", responded_chance);
-  h5.doubles(gp, "reach", reach);
+  std::vector<double> values(a.frames.size());
+  std::vector<std::int32_t> counts(a.frames.size());
+  for (const FrameColumn& c : kFrameColumns) {
+    for (std::size_t k = 0; k < a.frames.size(); ++k) {
+      values[k] = c.get(a.frames[k]);
+      counts[k] = static_cast<std::int32_t>(values[k]);
+    }
+    if (c.integer) {
+      h5.ints(gp, c.name, counts);
+    } else {
+      h5.doubles(gp, c.name, values);
+    }
+  }
   h5.doubles(gp, "response_tau", a.response_tau);
   h5.attr(gp, "impact_particle", a.impact.particle);
   h5.attr(gp, "u_impact", a.impact.u_impact);

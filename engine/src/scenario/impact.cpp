@@ -26,12 +26,6 @@ std::vector<double> virial_magnitude(const World& world) {
   return v;
 }
 
-double mean_mass(const StateView& s) {
-  double sum = 0;
-  for (std::size_t q = 0; q < s.size(); ++q) sum += s.mass[q];
-  return sum / static_cast<double>(s.size());
-}
-
 // The size filter of "surface" and "interior": the diameter (exact, for the
 // discrete distributions) or the mass in mean particle masses (within
 // kImpactMassTolerance, for continuous ones).
@@ -123,7 +117,7 @@ ImpactPlan plan_impact(const ImpactSpec& spec, const World& world, const Units& 
   const int n = static_cast<int>(s.size());
   if (n == 0) throw Error("impact: the aggregate is empty");
   const auto [cx, cy] = centre_of_mass(s);
-  const double m_bar = mean_mass(s);
+  const double m_bar = units.m_bar;  // the mean particle mass of this aggregate
   ImpactPlan plan;
   char buf[256];
 

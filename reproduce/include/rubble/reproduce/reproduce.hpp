@@ -72,9 +72,10 @@ struct CaseResult {
   double radius_of_gyration = 0;      // m
   double u_threshold = 0;
   int impact_particle = -1;
-  // The struck particle's mass over the mean particle mass, and the
-  // nondimensional impact momentum M u_impact (m_bar v0) the paper states.
-  double impact_mass_over_mean = NAN, impact_momentum = NAN;
+  // The struck particle's mass over the mean particle mass; times
+  // plan.impact.u_impact, the nondimensional impact momentum (m_bar v0) the
+  // paper states.
+  double impact_mass_over_mean = NAN;
   double impact_dir[2] = {0, 0};
   double impact_x = 0, impact_y = 0;  // pre-impact position (m)
   // PropagationAnalyzer::response_delay() over the run (t0 units, NaN if
@@ -139,6 +140,13 @@ struct PaperClaim {
 // the bound or an edge of the range; "-" with no claim or no interval.
 std::string verdict(const PaperClaim& claim, const Interval& in);
 
+// S2 of a frame split by whether the response has reached its particles
+// (FrameMetrics::eta_reached_*): the share not reached, and eta of each
+// part (NaN for an empty part).
+struct EtaSplit {
+  double unreached_share = NAN, eta_unreached = NAN, eta_reached = NAN;
+};
+
 // The paper's claims measured on one realization (NaN: not measured).
 inline constexpr std::array<double, 3> kShareTaus = {2.65e-4, 1.59e-3, 2.92e-3};
 struct RealizationClaims {
@@ -149,6 +157,7 @@ struct RealizationClaims {
   // The same over the frames where S2 still holds >= 10% of its pre-impact
   // count (late in the u = 1000 run it is a handful of particles).
   double eta_min_u1000_sampled = NAN;
+  EtaSplit eta_u1000_split;  // at the frame of eta_min_u1000_sampled
   // The same two with S1 ranked over all N (FrameMetrics::eta_all_n).
   double eta_min_u1_all_n = NAN, eta_min_u1000_sampled_all_n = NAN;
   double coordination_bulk = NAN;  // network particles off the outer boundary
@@ -178,6 +187,10 @@ const CaseResult* find_ran(const std::vector<CaseResult>& cases, const std::stri
 // over the frames whose N(S2) is at least min_s2_fraction of frame 0's.
 // all_n: of FrameMetrics::eta_all_n (S1 ranked over all N) instead of eta.
 double eta_minimum(const CaseResult* c, double min_s2_fraction = 0, bool all_n = false);
+// The frame of that minimum (nullptr if none).
+const FrameMetrics* eta_minimum_frame(const CaseResult* c, double min_s2_fraction = 0,
+                                      bool all_n = false);
+EtaSplit eta_split(const FrameMetrics& f);
 // The cases realization_claims() reads (a at u = 1, 10, 1000; b, c, d).
 bool is_claim_case(const std::string& key);
 
